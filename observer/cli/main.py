@@ -1,0 +1,40 @@
+"""The `motobs` command line: one entry point, subcommands registered by plug-in modules.
+
+Each module named in COMMAND_MODULES exposes ``register(subparsers)``, which adds its
+subcommand(s) and sets ``func`` (called with the parsed args, returns an exit code).
+A module that fails to import is reported, not hidden, when its command is used.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+# Add a line here when a subsystem brings its own subcommand(s).
+COMMAND_MODULES: tuple[str, ...] = (
+)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="motobs",
+        description="MotoObserver: multibody state observer for racing motorcycles on CAN.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name in COMMAND_MODULES:
+        module = importlib.import_module(name)
+        module.register(sub)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 2
+    return int(args.func(args) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -12,6 +12,7 @@ import sys
 
 # Add a line here when a subsystem brings its own subcommand(s).
 COMMAND_MODULES: tuple[str, ...] = (
+    "observer.bench",
 )
 
 

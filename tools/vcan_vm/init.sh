@@ -40,7 +40,7 @@ mkdir -p /newroot
 # cache pages and metadata (Python imports stat and open thousands of files).
 mount -t 9p -o trans=virtio,version=9p2000.L,ro,cache=loose,msize=512000 hostroot /newroot \
     || fatal "cannot mount the host root over 9p"
-for d in proc sys dev tmp run; do
+for d in proc sys dev run; do
     [ -d "/newroot/$d" ] || fatal "host root has no /$d to mount over"
 done
 mount -t proc proc /newroot/proc
@@ -49,9 +49,11 @@ mount -t devtmpfs dev /newroot/dev
 mkdir -p /newroot/dev/pts /newroot/dev/shm
 mount -t devpts devpts /newroot/dev/pts
 mount -t tmpfs -o mode=1777 shm /newroot/dev/shm
-mount -t tmpfs -o mode=1777 tmp /newroot/tmp
+# The host's /tmp stays visible (read-only: a checkout may live there); the guest's writable
+# scratch is /run/tmp (TMPDIR), on the tmpfs over /run.
 mount -t tmpfs -o mode=755 run /newroot/run
-mkdir -p /newroot/run/vcan_vm
+mkdir -p /newroot/run/vcan_vm /newroot/run/tmp
+chmod 1777 /newroot/run/tmp
 # No page cache on the results share: what the guest writes must be on the host at power-off.
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 vmout /newroot/run/vcan_vm \
     || fatal "cannot mount the results share over 9p"

@@ -18,9 +18,9 @@ whole CAN stack as modules. This tool:
 4. on the host: prints the command's output (serial console, stdout and stderr merged), leaves its
    files in the output directory and exits with the command's status.
 
-Inside the guest: ``$VCAN_VM_OUT`` (= ``/run/vcan_vm``) is the writable share, ``/tmp`` is a tmpfs
-(the host's ``/tmp`` is hidden: pass input files with ``--copy-in``), the rest of the host's file
-system is visible read-only at the same paths. ``$VCAN_VM_GUEST`` is ``1``.
+Inside the guest: ``$VCAN_VM_OUT`` (= ``/run/vcan_vm``) is the writable share; ``$TMPDIR``
+(= ``/run/tmp``) and ``$HOME`` (``/run/home``) are on a tmpfs; the rest of the host's file system,
+``/tmp`` included, is visible read-only at the same paths. ``$VCAN_VM_GUEST`` is ``1``.
 
 Exit status: the command's status; 124 if the overall timeout expired; 125 if the VM failed before
 the command could report (boot, mounts, modules); 2 for bad usage or a missing package.
@@ -263,12 +263,12 @@ def write_job(out_dir: Path, command: list[str], *, cwd: str, interfaces: list[s
     (job / "status").unlink(missing_ok=True)
     guest_env = {
         "PATH": guest_path(),
-        "HOME": "/tmp/home",
+        "HOME": "/run/home",
         "LANG": "C.UTF-8",
-        "TMPDIR": "/tmp",
+        "TMPDIR": "/run/tmp",
         "PYTHONDONTWRITEBYTECODE": "1",      # the root is read-only
         "PYTHONUNBUFFERED": "1",             # output interleaves in order on the console
-        "NUMBA_CACHE_DIR": "/tmp/numba-cache",
+        "NUMBA_CACHE_DIR": "/run/tmp/numba-cache",
         "MPLBACKEND": "Agg",
         "VCAN_VM_GUEST": "1",
         "VCAN_VM_OUT": GUEST_OUT,
@@ -334,8 +334,6 @@ def run_in_vm(command: list[str], *, out_dir: Path, timeout_s: float = 600.0,
     out_dir = Path(out_dir).resolve()
     out_dir.mkdir(parents=True, exist_ok=True)
     cwd = cwd or os.getcwd()
-    if cwd == "/tmp" or cwd.startswith("/tmp/"):
-        raise VmError(f"working directory {cwd} is under /tmp, which the guest does not see")
     kernel = find_kernel(kernel_version)
     initramfs = build_initramfs(kernel)
     write_job(out_dir, command, cwd=cwd, interfaces=list(interfaces), env=env or {})
@@ -411,7 +409,7 @@ def main(argv: list[str] | None = None) -> int:
         description="Run COMMAND inside a QEMU VM with real SocketCAN (vcan0 up); exit with its "
                     "status (124 timeout, 125 VM failure).",
         epilog="Inside: $VCAN_VM_OUT is the writable share (= --out on the host); the host root "
-               "is read-only; /tmp is an empty tmpfs.")
+               "is read-only; $TMPDIR (/run/tmp) is a tmpfs.")
     ap.add_argument("--out", type=Path, default=None,
                     help="host directory shared writable with the guest (default: a new temp dir, "
                          "kept and printed)")

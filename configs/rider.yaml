@@ -1,0 +1,80 @@
+# The simulated rider (firmware_sim/rider.py): how he plans a lap and how he rides it.
+#
+# These are the RIDER'S numbers: his sense of the grip and of the bike, used to plan speed, gear and
+# roll, and the gains of his controllers. The truth plant has its own parameters (configs/bikes/);
+# where the two differ (an effect, a mis-estimate) the rider's closed loop absorbs it, as a real rider
+# does. Units SI unless in the key name.
+
+planning:
+  grid_step_m: 0.5               # distance step of the forward-backward speed pass
+  mu_lateral: 1.30               # peak lateral friction of dry race tyres (estimate; Dunlop D211 MF sets
+                                 # of ch. 5 peak near 1.3-1.5 at race loads)
+  mu_longitudinal: 1.30          # peak longitudinal friction (estimate, as above)
+  grip_margin: 0.12              # fraction of the friction ellipse the rider keeps in reserve (a
+                                 # consistent rider rides a little inside the limit, 4.8 Fig. 4.23)
+  roll_max_deg: 52.0             # bike roll limit (Fig. 4.23: Nutts Corner roll reached ~50 deg;
+                                 # contact patch reaches the tread edge, 4.6)
+  brake_decel_max_mps2: 10.8     # stoppie-limited deceleration, about 1.1 g (estimate: CoM height
+                                 # ~0.6 m and ~0.7 m ahead of the rear contact on a 1.39 m wheelbase)
+  wheelie_accel_max_mps2: 9.0    # wheelie-limited acceleration (estimate, same geometry, rider tucked
+                                 # forward; Fig. 7.5 shows a wheelie in first gear)
+  top_speed_cap_mps: 80.0        # numerical cap on straights (beyond the bike's ~72 m/s)
+  turn_curvature_threshold_per_m: 0.004   # |kappa| above this (R < 250 m) counts as a corner
+
+vehicle_estimate:                # the rider's model of the machine for planning (not the plant)
+  mass_kg: 270.0                 # bike + rider, thesis 7.2 coast-down (270 kg)
+  rear_rolling_radius_m: 0.310   # loaded rolling radius, 180/55 ZR17: unloaded 320.4 mm (ch. 5) less
+                                 # ~10 mm deflection (estimate)
+  com_height_m: 0.60             # combined CoM height (estimate, typical 600 cc sports bike + rider)
+  tyre_crown_radius_m: 0.075     # mean of front/rear crown radii (estimate from 120/70 and 180/55
+                                 # tread profiles, Tables 5.9-5.10 give ~0.06-0.09 m)
+  air_density_kgpm3: 1.235       # thesis 7.2 (10 C, 1004 mbar)
+  cda_m2: 0.4078                 # thesis 7.2 coast-down fit
+  mech_drag_a_nspm: 0.7857       # remaining mechanical drag Fr = a v + b (thesis 4.5.5)
+  mech_drag_b_n: 51.2
+  driveline_efficiency: 0.92     # primary + gearbox + chain (estimate, typical 0.90-0.95)
+
+engine_estimate:                 # wide-open-throttle crank torque (estimate from published CBR600RR
+                                 # 2003-04 dyno curves: ~117 PS at 13,000 rpm, ~66 N m at 11,000 rpm;
+                                 # the thesis used such a curve, 4.7, Fig. 4.20, values not tabulated)
+  rpm:        [4000, 6000, 8000, 10000, 11000, 12000, 13000, 14000, 15000, 15500]
+  torque_nm:  [  38,   45,   52,    60,    65,    64,    62,    58,    48,    40]
+  idle_rpm: 1300.0
+
+drivetrain_table_6_1:            # used when configs/bikes/cbr600rr.yaml has no drivetrain gear teeth
+  gears_drive_driven: [[12, 32], [16, 31], [18, 29], [22, 31], [23, 29], [24, 28]]   # Table 6.1
+  primary_drive_driven: [36, 76]                                                    # Table 6.1
+  final_drive_driven: [14, 42]                                                      # Table 6.1
+
+shifting:
+  upshift_rpm: 13800.0           # below the limiter that cut in near 14,000 rpm in 4th (4.7 footnote)
+  downshift_target_rpm: 12800.0  # a downshift is taken when the lower gear would be below this
+  min_gear: 1
+  upshift_cut_s: 0.06            # throttle closed during an up-shift (clutchless; the torque cut of 7.3.2)
+  downshift_clutch_s: 0.25       # clutch lever pulled for a down-shift (pull, blip, release)
+  downshift_blip_s: 0.12         # throttle blip duration, starting 0.04 s after the lever is pulled
+  downshift_blip_pct: 30.0       # blip opening
+  min_time_between_shifts_s: 0.35
+
+controller:                      # closed loop (needs the plant; gains to be tuned against it)
+  roll_rate_limit_radps: 1.2     # set-point rate limit, thesis 7.4.2
+  roll_filter_tau_s: 0.15        # first-order low pass after the rate limiter, thesis 7.4.2
+  roll_kp_nm_per_rad: 60.0       # PID on roll error -> steering torque (initial, untuned)
+  roll_ki_nm_per_rad_s: 5.0
+  roll_kd_nm_per_radps: 12.0
+  steer_torque_limit_nm: 80.0
+  path_lateral_gain_per_m2: 0.004      # curvature correction per m of lateral error (path tracking)
+  path_heading_gain_per_m: 0.08        # curvature correction per rad of heading error
+  preview_s: 0.25                # the rider looks this far ahead (time) for curvature and roll
+  speed_kp_nm_per_mps: 250.0     # PI on speed -> rear wheel torque demand (low gains, as 7.4)
+  speed_ki_nm_per_m: 40.0
+  brake_front_nm_per_bar: 36.7   # rider's feel for brake torque per bar (estimate: twin 4-piston
+                                 # 32/30 mm calipers, pad mu 0.45, 135 mm effective radius)
+  brake_rear_nm_per_bar: 8.6     # (estimate: single 38 mm piston, mu 0.40, 95 mm radius)
+  brake_front_share: 0.85        # fraction of braking torque asked of the front
+
+variation:                       # lap-to-lap, seeded: a consistent professional (4.8, Fig. 4.23)
+  grip_scale_sigma: 0.004        # relative sd of the lateral grip he uses, per lap
+  brake_scale_sigma: 0.01        # relative sd of braking deceleration, per lap
+  drive_scale_sigma: 0.01        # relative sd of drive acceleration, per lap
+  line_offset_sigma_m: 0.15      # sd of a smooth lateral line offset (3 harmonics per lap)

@@ -1,0 +1,60 @@
+"""Gear ratios of the drivetrain (thesis Table 6.1) and the speed relations between its shafts.
+
+    crank --primary 76/36--> gearbox input --gear n (driven/drive)--> output shaft --final 42/14--> rear wheel
+
+    omega_crank = omega_rear_wheel * final * gear_n * primary    (all ratios driven / drive teeth)
+    omega_output_shaft = omega_rear_wheel * final
+
+Source: configs/bikes/cbr600rr.yaml section ``drivetrain`` (keys ``gears_drive_driven``,
+``primary_drive_driven``, ``final_drive_driven``) when that file has them; otherwise the
+``drivetrain_table_6_1`` section of configs/rider.yaml (the same Table 6.1 numbers).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from observer.config import ConfigNode, config_path, load_yaml
+
+
+@dataclass(frozen=True)
+class Drivetrain:
+    gear_ratios: tuple[float, ...]   # driven/drive per gear, 1st first
+    primary_ratio: float
+    final_ratio: float
+    source: str = ""
+
+    @property
+    def n_gears(self) -> int:
+        return len(self.gear_ratios)
+
+    def overall_ratio(self, gear) -> np.ndarray:
+        """Crank revolutions per rear wheel revolution in ``gear`` (1-based); 0 for neutral."""
+        g = np.asarray(gear, dtype=int)
+        table = np.concatenate([[0.0], np.asarray(self.gear_ratios) * self.primary_ratio * self.final_ratio])
+        return table[np.clip(g, 0, self.n_gears)]
+
+    def rpm_from_wheel(self, omega_rear_radps, gear):
+        return np.asarray(omega_rear_radps) * self.overall_ratio(gear) * 60.0 / (2.0 * np.pi)
+
+
+def _from_node(node: ConfigNode) -> Drivetrain:
+    gears = node.array("gears_drive_driven", ndim=2)
+    if gears.shape[1] != 2 or np.any(gears <= 0):
+        raise node.error("gears_drive_driven", "a list of [drive, driven] positive tooth counts", gears.tolist())
+    prim = node.array("primary_drive_driven", shape=(2,))
+    fin = node.array("final_drive_driven", shape=(2,))
+    return Drivetrain(tuple(float(b / a) for a, b in gears), float(prim[1] / prim[0]), float(fin[1] / fin[0]),
+                      f"{node.file}:{node.path}")
+
+
+def load_drivetrain(bike_path: str | Path | None = None, rider_path: str | Path | None = None) -> Drivetrain:
+    bike = Path(bike_path) if bike_path else config_path("bikes", "cbr600rr.yaml")
+    if bike.exists():
+        node = load_yaml(bike)
+        if "drivetrain" in node and "gears_drive_driven" in node.child("drivetrain"):
+            return _from_node(node.child("drivetrain"))
+    rider = load_yaml(Path(rider_path) if rider_path else config_path("rider.yaml"))
+    return _from_node(rider.child("drivetrain_table_6_1"))

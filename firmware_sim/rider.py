@@ -1,0 +1,509 @@
+"""The simulated rider: plans a lap (speed, gear, roll) and rides it in closed loop on the plant.
+
+Signs: ISO 8855 as ARCHITECTURE.md. Roll positive = leaning right; a right-hand bend has track
+curvature kappa < 0 (configs/tracks/README.md), so the planned roll is positive there. Steering torque
+positive steers left. Clutch is the lever pull: 0 = released (engaged), 1 = pulled (disengaged).
+
+Planning (no plant needed)
+--------------------------
+Speed profile, forward-backward pass on a distance grid (the classic quasi-steady lap):
+
+    a_lat_max   = min(mu_y (1 - margin) g, g tan(phi_max))           (friction ellipse semi-axis)
+    v_lat(s)    = sqrt(a_lat_max / |kappa(s)|)                        (cornering limit)
+    ellipse     = sqrt(1 - (v^2 kappa / a_lat_max)^2)                 (longitudinal share left)
+    a_drive(v)  = min(F_engine(v)/m, mu_x (1 - margin) g, a_wheelie) * ellipse - F_drag(v)/m
+    a_brake(v)  = min(mu_x (1 - margin) g, a_stoppie) * ellipse + F_drag(v)/m
+    forward:  v_{i+1}^2 = v_i^2 + 2 ds a_drive(v_i);  backward: v_{i-1}^2 = v_i^2 + 2 ds a_brake(v_i)
+
+starting at the global minimum of v_lat so the closed lap is consistent; v = min(forward, backward).
+F_engine is the best gear's wide-open-throttle wheel force below the shift rpm. Drag:
+F = rho CdA v^2 / 2 + a v + b (thesis 7.2, 4.5.5).
+
+Roll target (steady turn with toroidal tyres of crown radius rc, CoM height h; H = h - rc): the
+resultant of gravity and centripetal acceleration r = v^2 |kappa| / g must pass through the contact
+point, H sin(phi) / (rc + H cos(phi)) = r, so
+
+    phi = atan(r) + asin(r rc / (H sqrt(1 + r^2)))        (rc = 0 gives phi = atan(v^2 kappa / g))
+
+Gears: up-shift at ``upshift_rpm`` with a throttle cut, down-shift (clutch, throttle blip) as soon as
+the lower gear stays below ``downshift_target_rpm``. Lap-to-lap variation is seeded and small.
+
+Closed loop (``Rider.command``, needs the plant)
+------------------------------------------------
+Path tracking adds a curvature correction kappa_c = -k_y e_y - k_psi e_psi to the previewed path
+curvature; the resulting roll target goes through the thesis's set-point shaping (rate limit
+1.2 rad/s, first-order low pass tau = 0.15 s, 7.4.2) into a PID on roll error giving steering torque
+(4.12). Speed: PI on speed error plus the planned acceleration as feed-forward gives a wheel-torque
+demand (4.12, 7.4), turned into throttle through the rider's engine estimate, or into front/rear brake
+pressures through his brake-torque-per-bar estimate.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from observer.config import ConfigNode, config_path, load_yaml
+from firmware_sim.drivetrain import Drivetrain, load_drivetrain
+from firmware_sim.track import Track
+
+GRAVITY_MPS2 = 9.81  # the model's g input (Table 4.9); plant may pass its own
+
+
+# ---------------------------------------------------------------------------------------------
+# Parameters
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class RiderParams:
+    node: ConfigNode
+    drivetrain: Drivetrain
+
+    def p(self, section: str, key: str, **bounds) -> float:
+        return self.node.child(section).number(key, **bounds)
+
+    @property
+    def engine_rpm(self) -> np.ndarray:
+        return self.node.child("engine_estimate").array("rpm", ndim=1, increasing=True)
+
+    @property
+    def engine_torque_nm(self) -> np.ndarray:
+        return self.node.child("engine_estimate").array("torque_nm", ndim=1, shape=(len(self.engine_rpm),))
+
+
+def load_rider_params(path: str | Path | None = None, drivetrain: Drivetrain | None = None) -> RiderParams:
+    path = Path(path) if path else config_path("rider.yaml")
+    node = load_yaml(path)
+    for section in ("planning", "vehicle_estimate", "engine_estimate", "shifting", "controller", "variation"):
+        node.child(section)  # raises a ConfigError naming the file if a section is missing
+    return RiderParams(node, drivetrain or load_drivetrain(rider_path=path))
+
+
+@dataclass(frozen=True)
+class LapVariation:
+    """Per-lap multipliers on the rider's limits and a smooth lateral line offset."""
+
+    grip_scale: float = 1.0
+    brake_scale: float = 1.0
+    drive_scale: float = 1.0
+    line_harmonics: tuple[tuple[float, float], ...] = ()   # (amplitude m, phase rad) for k = 1, 2, 3
+
+    def line_offset_m(self, s, length_m: float):
+        s = np.asarray(s, dtype=float)
+        out = np.zeros_like(s)
+        for k, (a, ph) in enumerate(self.line_harmonics, start=1):
+            out += a * np.sin(2 * np.pi * k * s / length_m + ph)
+        return out
+
+
+def lap_variations(params: RiderParams, seed: int, n_laps: int) -> list[LapVariation]:
+    """Seeded variations: lap 0 first. The rider has his own stream (independent of the sensors)."""
+    rng = np.random.default_rng(np.random.SeedSequence(entropy=seed, spawn_key=(0x51DE,)))
+    v = params.node.child("variation")
+    sg, sb, sd = (v.number(k, ge=0) for k in ("grip_scale_sigma", "brake_scale_sigma", "drive_scale_sigma"))
+    sl = v.number("line_offset_sigma_m", ge=0)
+    out = []
+    for _ in range(n_laps):
+        g, b, d = rng.normal(1.0, [sg, sb, sd])
+        harm = tuple((float(a), float(ph)) for a, ph in zip(rng.normal(0, sl / np.sqrt(3), 3),
+                                                            rng.uniform(0, 2 * np.pi, 3)))
+        out.append(LapVariation(float(g), float(b), float(d), harm))
+    return out
+
+
+# ---------------------------------------------------------------------------------------------
+# Roll target
+# ---------------------------------------------------------------------------------------------
+def roll_target_rad(speed_mps, kappa_per_m, com_height_m: float = 0.0, crown_radius_m: float = 0.0,
+                    g: float = GRAVITY_MPS2):
+    """Steady-turn roll (ISO: positive = lean right) for speed and path curvature (left positive)."""
+    r = np.asarray(speed_mps, dtype=float) ** 2 * np.abs(kappa_per_m) / g
+    phi = np.arctan(r)
+    if crown_radius_m > 0.0:
+        h_eff = com_height_m - crown_radius_m
+        if h_eff <= 0:
+            raise ValueError("com_height_m must exceed crown_radius_m")
+        phi = phi + np.arcsin(np.clip(r * crown_radius_m / (h_eff * np.sqrt(1 + r * r)), -1, 1))
+    return -np.sign(kappa_per_m) * phi
+
+
+# ---------------------------------------------------------------------------------------------
+# Speed profile
+# ---------------------------------------------------------------------------------------------
+@dataclass
+class Corner:
+    label: str
+    turn: str                 # 'left' | 'right'
+    braking_s_m: float        # where braking for this corner starts (nan if no braking needed)
+    turn_in_s_m: float
+    apex_s_m: float
+    drive_s_m: float          # where the rider is back on the throttle
+    apex_speed_mps: float
+    min_radius_m: float
+
+
+@dataclass
+class SpeedProfile:
+    s_m: np.ndarray           # grid, 0 .. length (last point = first point of next lap)
+    v_mps: np.ndarray
+    ax_mps2: np.ndarray       # planned longitudinal acceleration (from dv^2/ds / 2)
+    ay_mps2: np.ndarray       # v^2 kappa (left positive)
+    kappa_per_m: np.ndarray
+    t_s: np.ndarray           # time from the start of the lap
+    gear: np.ndarray          # planned gear along the lap (int)
+    roll_rad: np.ndarray      # roll target
+    corners: list[Corner]
+
+    @property
+    def lap_time_s(self) -> float:
+        return float(self.t_s[-1])
+
+    def at(self, s_m, length_m: float):
+        """Interpolated (v, ax, roll, kappa) at distance(s) s (wrapped)."""
+        s = np.mod(s_m, length_m)
+        return (np.interp(s, self.s_m, self.v_mps), np.interp(s, self.s_m, self.ax_mps2),
+                np.interp(s, self.s_m, self.roll_rad), np.interp(s, self.s_m, self.kappa_per_m))
+
+
+class LimitModel:
+    """The rider's longitudinal limits (engine, grip, wheelie/stoppie, drag) as functions of speed."""
+
+    def __init__(self, params: RiderParams, variation: LapVariation = LapVariation(), g: float = GRAVITY_MPS2):
+        pl = params.node.child("planning")
+        ve = params.node.child("vehicle_estimate")
+        self.g = g
+        margin = pl.number("grip_margin", ge=0, lt=1)
+        self.a_lat_max = variation.grip_scale * min(pl.number("mu_lateral", gt=0) * (1 - margin) * g,
+                                                    g * np.tan(np.radians(pl.number("roll_max_deg", gt=0, lt=80))))
+        self.a_x_grip = pl.number("mu_longitudinal", gt=0) * (1 - margin) * g
+        self.a_brake = variation.brake_scale * min(self.a_x_grip, pl.number("brake_decel_max_mps2", gt=0))
+        self.a_wheelie = pl.number("wheelie_accel_max_mps2", gt=0)
+        self.drive_scale = variation.drive_scale
+        self.v_cap = pl.number("top_speed_cap_mps", gt=0)
+        self.mass = ve.number("mass_kg", gt=0)
+        self.r_rear = ve.number("rear_rolling_radius_m", gt=0)
+        self.rho_cda = ve.number("air_density_kgpm3", gt=0) * ve.number("cda_m2", gt=0)
+        self.drag_a = ve.number("mech_drag_a_nspm", ge=0)
+        self.drag_b = ve.number("mech_drag_b_n", ge=0)
+        self.eta = ve.number("driveline_efficiency", gt=0, le=1)
+        self.dt = params.drivetrain
+        self.rpm_tab = params.engine_rpm
+        self.tq_tab = params.engine_torque_nm
+        self.shift_rpm = params.p("shifting", "upshift_rpm", gt=0)
+
+    def drag_n(self, v):
+        return 0.5 * self.rho_cda * v * v + self.drag_a * v + self.drag_b
+
+    def engine_force_n(self, v):
+        """Best wide-open-throttle rear-wheel force over the gears with rpm <= shift rpm."""
+        v = np.atleast_1d(np.asarray(v, dtype=float))
+        best = np.zeros_like(v)
+        omega = v / self.r_rear
+        for gear in range(1, self.dt.n_gears + 1):
+            ratio = float(self.dt.overall_ratio(gear))
+            rpm = omega * ratio * 60 / (2 * np.pi)
+            ok = rpm <= self.shift_rpm
+            tq = np.interp(np.maximum(rpm, self.rpm_tab[0]), self.rpm_tab, self.tq_tab)
+            f = np.where(ok, tq * ratio * self.eta / self.r_rear, 0.0)
+            best = np.maximum(best, f)
+        return best
+
+    def ellipse(self, v, kappa):
+        u = (v * v * np.abs(kappa) / self.a_lat_max) ** 2
+        return np.sqrt(np.clip(1.0 - u, 0.0, 1.0))
+
+    def accel(self, v, kappa):
+        f = self.engine_force_n(v)[0] if np.ndim(v) == 0 else self.engine_force_n(v)
+        a = np.minimum(np.minimum(f / self.mass * self.drive_scale, self.a_x_grip), self.a_wheelie)
+        return a * self.ellipse(v, kappa) - self.drag_n(v) / self.mass
+
+    def decel(self, v, kappa):
+        return self.a_brake * self.ellipse(v, kappa) + self.drag_n(v) / self.mass
+
+
+def plan_speed_profile(track: Track, params: RiderParams, variation: LapVariation = LapVariation(),
+                       g: float = GRAVITY_MPS2) -> SpeedProfile:
+    ds_nom = params.p("planning", "grid_step_m", gt=0, le=5)
+    n = int(np.ceil(track.length_m / ds_nom))
+    s = np.linspace(0.0, track.length_m, n + 1)
+    ds = s[1] - s[0]
+    kappa = track.curvature(s[:-1])
+    lim = LimitModel(params, variation, g)
+    v_lat = np.minimum(np.sqrt(lim.a_lat_max / np.maximum(np.abs(kappa), 1e-9)), lim.v_cap)
+    i0 = int(np.argmin(v_lat))
+    vf = v_lat.copy()
+    vb = v_lat.copy()
+    for k in range(1, n + 1):          # forward (acceleration) pass around the loop
+        i, j = (i0 + k - 1) % n, (i0 + k) % n
+        a = max(float(lim.accel(vf[i], kappa[i])), 0.0)
+        vf[j] = min(v_lat[j], np.sqrt(vf[i] ** 2 + 2 * ds * a))
+    for k in range(1, n + 1):          # backward (braking) pass
+        i, j = (i0 - k + 1) % n, (i0 - k) % n
+        a = float(lim.decel(vb[i], kappa[i]))
+        vb[j] = min(v_lat[j], np.sqrt(vb[i] ** 2 + 2 * ds * a))
+    v = np.minimum(vf, vb)
+    v = np.append(v, v[0])
+    kap = np.append(kappa, kappa[0])
+    ax = np.gradient(v * v, s) / 2.0
+    t = np.concatenate([[0.0], np.cumsum(2 * ds / (v[1:] + v[:-1]))])
+    ve = params.node.child("vehicle_estimate")
+    roll = roll_target_rad(v, kap, ve.number("com_height_m", gt=0), ve.number("tyre_crown_radius_m", ge=0), g)
+    gear = plan_gears(v, ax, params, lim.r_rear)
+    prof = SpeedProfile(s, v, ax, v * v * kap, kap, t, gear, roll, [])
+    prof.corners = find_corners(track, prof, params.p("planning", "turn_curvature_threshold_per_m", gt=0))
+    return prof
+
+
+def plan_gears(v_mps: np.ndarray, ax_mps2: np.ndarray, params: RiderParams, r_rear: float) -> np.ndarray:
+    """Gear along the planned lap: up-shift at the shift rpm, down-shift as soon as the lower gear
+    stays below the down-shift rpm (braking), never a gear that over-revs. Run twice round the lap so
+    the start gear is the one carried over the line."""
+    dt = params.drivetrain
+    up = params.p("shifting", "upshift_rpm", gt=0)
+    down = params.p("shifting", "downshift_target_rpm", gt=0)
+    gmin = int(params.node.child("shifting").integer("min_gear", ge=1, le=dt.n_gears))
+    omega = v_mps / r_rear
+    n = len(v_mps)
+    gear = np.empty(n, dtype=int)
+    g = gmin
+    for sweep in range(2):
+        for i in range(n):
+            rpm_in = lambda gg: float(dt.rpm_from_wheel(omega[i], gg))
+            while g < dt.n_gears and rpm_in(g) >= up:
+                g += 1
+            while g > gmin and ax_mps2[i] <= 0.0 and rpm_in(g - 1) < down:
+                g -= 1
+            if sweep == 1:
+                gear[i] = g
+    return gear
+
+
+def find_corners(track: Track, prof: SpeedProfile, k_thresh: float) -> list[Corner]:
+    """Corners as runs of |kappa| > threshold; braking point, turn-in, apex, drive-out for each."""
+    k = prof.kappa_per_m[:-1]
+    n = len(k)
+    inside = np.abs(k) > k_thresh
+    if inside.all() or not inside.any():
+        return []
+    start = int(np.flatnonzero(~inside)[0])      # rotate so index 0 is on a straight
+    idx = (np.arange(n) + start) % n
+    runs, cur = [], []
+    for i in idx:
+        if inside[i]:
+            cur.append(i)
+        elif cur:
+            runs.append(cur)
+            cur = []
+    if cur:
+        runs.append(cur)
+    ax = prof.ax_mps2[:-1]
+    corners = []
+    for num, run in enumerate(runs, start=1):
+        run = np.asarray(run)
+        apex = int(run[np.argmin(prof.v_mps[run])])
+        turn = "left" if np.mean(k[run]) > 0 else "right"
+        # braking start: walk back from the apex while decelerating
+        j = apex
+        steps = 0
+        while ax[(j - 1) % n] < -0.5 and steps < n:
+            j = (j - 1) % n
+            steps += 1
+        braking = prof.s_m[j] if steps else np.nan
+        j = apex
+        steps = 0
+        while ax[j % n] <= 0.05 and steps < n:
+            j = (j + 1) % n
+            steps += 1
+        corners.append(Corner(f"T{num}", turn, float(braking), float(prof.s_m[run[0]]), float(prof.s_m[apex]),
+                              float(prof.s_m[j % n]), float(prof.v_mps[apex]), float(1 / np.max(np.abs(k[run])))))
+    corners.sort(key=lambda c: c.turn_in_s_m)
+    return corners
+
+
+# ---------------------------------------------------------------------------------------------
+# Closed loop
+# ---------------------------------------------------------------------------------------------
+@dataclass(frozen=True)
+class DriverCommand:
+    """What the rider does to the bike at one instant (plant input side)."""
+
+    throttle: float            # 0..1 throttle opening (the potentiometer reads this, 6.6.2)
+    brake_front_bar: float     # front master-cylinder pressure
+    brake_rear_bar: float
+    gear: int                  # 0 = neutral, 1..6
+    clutch: float              # lever pull 0 (engaged) .. 1 (disengaged)
+    steer_torque_nm: float     # about the steering axis, positive steers left (u_in[19], Table 4.9)
+
+
+@dataclass(frozen=True)
+class RiderObservation:
+    """What the rider perceives of the plant (the plant fills this each step)."""
+
+    t_s: float
+    x_m: float
+    y_m: float
+    yaw_rad: float             # heading of the bike, CCW from east (track frame)
+    speed_mps: float
+    roll_rad: float
+    roll_rate_radps: float
+    rpm: float
+
+
+class RateLimitedLowPass:
+    """Set-point shaping of 7.4.2: slew-rate limit then first-order low pass (forward Euler, exact
+    discretisation of the low pass: y += (1 - exp(-dt/tau)) (x - y))."""
+
+    def __init__(self, rate_limit: float, tau_s: float, y0: float = 0.0):
+        self.rate = rate_limit
+        self.tau = tau_s
+        self.limited = y0
+        self.y = y0
+
+    def step(self, x: float, dt: float) -> float:
+        d = np.clip(x - self.limited, -self.rate * dt, self.rate * dt)
+        self.limited += d
+        self.y += (1.0 - np.exp(-dt / self.tau)) * (self.limited - self.y)
+        return self.y
+
+
+@dataclass
+class _ShiftState:
+    gear: int
+    t_last_shift: float = -1e9
+    kind: str = ""             # '' | 'up' | 'down'
+    t_start: float = -1e9
+
+
+class Rider:
+    """Plans each lap, then gives a DriverCommand per plant step via ``command``."""
+
+    def __init__(self, track: Track, params: RiderParams | None = None, seed: int = 0, n_laps: int = 1,
+                 g: float = GRAVITY_MPS2):
+        self.track = track
+        self.params = params or load_rider_params()
+        self.g = g
+        self.variations = lap_variations(self.params, seed, max(n_laps, 1) + 1)
+        self.plans = [plan_speed_profile(track, self.params, var, g) for var in self.variations]
+        c = self.params.node.child("controller")
+        self.c = {k: c.number(k) for k in c.keys()}
+        sh = self.params.node.child("shifting")
+        self.sh = {k: sh.number(k) for k in sh.keys() if k != "min_gear"}
+        self.roll_shaper = RateLimitedLowPass(self.c["roll_rate_limit_radps"], self.c["roll_filter_tau_s"])
+        self.lim = LimitModel(self.params, LapVariation(), g)
+        self._s_unwrapped: float | None = None
+        self._t_prev: float | None = None
+        self._roll_int = 0.0
+        self._roll_err_prev: float | None = None
+        self._speed_int = 0.0
+        self._shift = _ShiftState(int(self.plans[0].gear[0]))
+
+    # -- planning accessors -------------------------------------------------------------------
+    def plan(self, lap: int) -> SpeedProfile:
+        return self.plans[min(lap, len(self.plans) - 1)]
+
+    def lap_of(self, s_unwrapped: float) -> int:
+        return int(np.floor((s_unwrapped - self.track.start_finish_s_m) / self.track.length_m))
+
+    def start_state(self) -> dict:
+        """Initial conditions the plant should start from: on the line, at the planned speed."""
+        p = self.plans[0]
+        x, y = self.track.position(0.0)
+        return {"x_m": x, "y_m": y, "yaw_rad": self.track.heading(0.0), "speed_mps": float(p.v_mps[0]),
+                "roll_rad": float(p.roll_rad[0]), "gear": int(p.gear[0])}
+
+    # -- closed loop --------------------------------------------------------------------------
+    def command(self, t: float, obs: RiderObservation) -> DriverCommand:
+        dt = 0.0 if self._t_prev is None else max(t - self._t_prev, 0.0)
+        self._t_prev = t
+        L = self.track.length_m
+        hint = None if self._s_unwrapped is None else np.mod(self._s_unwrapped, L)
+        s, e_y = self.track.project(obs.x_m, obs.y_m, s_hint=hint)
+        if self._s_unwrapped is None:
+            self._s_unwrapped = s
+        else:
+            ds = (s - np.mod(self._s_unwrapped, L) + L / 2) % L - L / 2
+            self._s_unwrapped += ds
+        lap = max(self.lap_of(self._s_unwrapped), 0)
+        plan = self.plan(lap)
+        var = self.variations[min(lap, len(self.variations) - 1)]
+        e_y = e_y - float(var.line_offset_m(s, L))
+        e_psi = float((obs.yaw_rad - self.track.heading(s) + np.pi) % (2 * np.pi) - np.pi)
+        s_prev = s + max(obs.speed_mps, 1.0) * self.c["preview_s"]
+        v_plan, ax_plan, _, kappa_prev = (float(a) for a in plan.at(s_prev, L))
+        v_now, ax_now, _, _ = (float(a) for a in plan.at(s, L))
+
+        # lateral: path-tracking curvature correction -> roll target -> shaping -> PID -> steer torque
+        kappa_cmd = kappa_prev - self.c["path_lateral_gain_per_m2"] * e_y - self.c["path_heading_gain_per_m"] * e_psi
+        ve = self.params.node.child("vehicle_estimate")
+        roll_ref = float(roll_target_rad(obs.speed_mps, kappa_cmd, ve.number("com_height_m"),
+                                         ve.number("tyre_crown_radius_m"), self.g))
+        roll_sp = self.roll_shaper.step(roll_ref, dt) if dt > 0 else self.roll_shaper.y
+        err = roll_sp - obs.roll_rad
+        self._roll_int += err * dt
+        torque = (self.c["roll_kp_nm_per_rad"] * err + self.c["roll_ki_nm_per_rad_s"] * self._roll_int
+                  - self.c["roll_kd_nm_per_radps"] * obs.roll_rate_radps)
+        lim = self.c["steer_torque_limit_nm"]
+        torque = float(np.clip(torque, -lim, lim))
+
+        # longitudinal: PI on speed + feed-forward of the plan -> wheel torque demand
+        ev = v_now - obs.speed_mps
+        self._speed_int += ev * dt
+        m, r = self.lim.mass, self.lim.r_rear
+        t_wheel = ((ax_now * m + float(self.lim.drag_n(obs.speed_mps))) * r
+                   + self.c["speed_kp_nm_per_mps"] * ev + self.c["speed_ki_nm_per_m"] * self._speed_int)
+        gear = self._gear_logic(t, obs)
+        throttle, brake_f, brake_r = self._actuate(t_wheel, obs.rpm, gear)
+        throttle, clutch, gear_out = self._shift_overlay(t, throttle)
+        return DriverCommand(throttle, brake_f, brake_r, gear_out, clutch, torque)
+
+    def _actuate(self, t_wheel_nm: float, rpm: float, gear: int):
+        if t_wheel_nm >= 0.0:
+            ratio = float(self.params.drivetrain.overall_ratio(gear)) * self.lim.eta
+            wot = float(np.interp(max(rpm, self.lim.rpm_tab[0]), self.lim.rpm_tab, self.lim.tq_tab))
+            throttle = float(np.clip(t_wheel_nm / max(ratio * wot, 1e-6), 0.0, 1.0))
+            return throttle, 0.0, 0.0
+        brake = -t_wheel_nm
+        share = self.c["brake_front_share"]
+        return (0.0, float(np.clip(share * brake / self.c["brake_front_nm_per_bar"], 0, 100)),
+                float(np.clip((1 - share) * brake / self.c["brake_rear_nm_per_bar"], 0, 100)))
+
+    def _gear_logic(self, t: float, obs: RiderObservation) -> int:
+        st = self._shift
+        if st.kind or t - st.t_last_shift < self.sh["min_time_between_shifts_s"]:
+            return st.gear
+        dt = self.params.drivetrain
+        omega = obs.speed_mps / self.lim.r_rear
+        if st.gear < dt.n_gears and obs.rpm >= self.sh["upshift_rpm"]:
+            st.kind, st.t_start, st.t_last_shift = "up", t, t
+        elif st.gear > 1 and float(dt.rpm_from_wheel(omega, st.gear - 1)) < self.sh["downshift_target_rpm"] \
+                and obs.rpm < self.sh["downshift_target_rpm"] and self._speed_int <= 0.0:
+            st.kind, st.t_start, st.t_last_shift = "down", t, t
+        return st.gear
+
+    def _shift_overlay(self, t: float, throttle: float):
+        """Throttle cut on up-shifts; clutch pull + blip on down-shifts. Returns (throttle, clutch, gear)."""
+        st = self._shift
+        clutch = 0.0
+        if st.kind == "up":
+            tau = t - st.t_start
+            cut = self.sh["upshift_cut_s"]
+            if tau < cut:
+                throttle = 0.0
+                if tau >= cut / 2 and st.gear < self.params.drivetrain.n_gears and st.t_last_shift == st.t_start:
+                    st.gear += 1
+                    st.t_last_shift = t
+            else:
+                st.kind = ""
+        elif st.kind == "down":
+            tau = t - st.t_start
+            total = self.sh["downshift_clutch_s"]
+            if tau < total:
+                clutch = 1.0 if tau < 0.6 * total else max(0.0, 1.0 - (tau - 0.6 * total) / (0.4 * total))
+                if 0.04 <= tau < 0.04 + self.sh["downshift_blip_s"]:
+                    throttle = max(throttle, self.sh["downshift_blip_pct"] / 100.0)
+                if tau >= 0.08 and st.t_last_shift == st.t_start:
+                    st.gear -= 1
+                    st.t_last_shift = t
+            else:
+                st.kind = ""
+        return throttle, clutch, st.gear

@@ -1,0 +1,237 @@
+"""Assemble one Sample per 800 Hz logger tick from that tick's frames.
+
+Why a tick frame: the fast frames carry four 16-bit channels each and have no spare bits for a
+counter (thesis 6.3), and CAN gives no sample time. So the sensor interface opens each tick with
+LOG_TICK (the logger sample time, lowest ID so it also wins arbitration first), then any due slow
+frame, then the four fast frames, in ID order. The receiver:
+
+* opens a tick on LOG_TICK (closing any open tick first: its missing frames are flagged);
+* files each following frame into the open tick; a frame later than ``late_after_s`` after the
+  tick frame (CAN receive timestamps) is used but flags the sample LATE;
+* closes the tick as soon as all fast frames are in (lowest latency), or on the next LOG_TICK, or
+  when no frame has arrived for ``idle_close_s`` (``poll``);
+* a fast frame with no open tick (its tick already closed) or a duplicate in the same tick is late:
+  counted and dropped, never attached to a tick it does not belong to;
+* slow frames update held values whenever they arrive; their channels are fresh in the tick they
+  arrive in (or the next one, if between ticks).
+
+Never invented: a sample whose frame is missing keeps the last received values for those channels,
+marks them not fresh and sets FLAG_MISSING_FRAME. Unknown IDs, wrong DLC, decode errors and values
+outside channels.yaml ranges are counted (``AssemblyCounters``) and reported through ``on_event``;
+none of them stops the assembler.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Callable
+
+import can
+import numpy as np
+
+from observer.api import (FLAG_LATE_FRAME, FLAG_MISSING_FRAME, FLAG_OUT_OF_RANGE, FLAG_TICK_GAP,
+                          Sample)
+from observer.io.layout import LoggerLayout
+
+_TIME_WRAP_S = (1 << 32) * 1e-5  # logger_time_s is uint32 at 10 us
+
+
+@dataclass
+class AssemblyCounters:
+    frames_in: int = 0
+    unknown_id: int = 0
+    wrong_dlc: int = 0
+    decode_errors: int = 0
+    error_frames: int = 0
+    ignored: int = 0             # frames of other known DBCs (e.g. our own outputs)
+    out_of_range: int = 0
+    out_of_range_by_channel: dict[str, int] = field(default_factory=dict)
+    missing_frames: int = 0
+    late_frames: int = 0
+    lost_ticks: int = 0
+    tick_out_of_order: int = 0
+    samples: int = 0
+    flagged_samples: int = 0
+
+    @property
+    def bad_frames(self) -> int:
+        return self.unknown_id + self.wrong_dlc + self.decode_errors
+
+    def as_dict(self) -> dict:
+        d = dict(self.__dict__)
+        d["bad_frames"] = self.bad_frames
+        return d
+
+
+EventSink = Callable[[str, str], None]  # (kind, message)
+
+
+class TickAssembler:
+    """Frames in, Samples out. Feed ``push(msg)``; call ``poll(now)`` when idle; ``flush()`` at the end."""
+
+    def __init__(self, layout: LoggerLayout, *, late_after_s: float = 0.001, idle_close_s: float = 0.005,
+                 ignore_ids: set[int] | frozenset[int] = frozenset(), on_event: EventSink | None = None):
+        self.layout = layout
+        ch = layout.channels
+        self.period = ch.period_s
+        self.late_after = late_after_s
+        self.idle_close = idle_close_s
+        self.ignore_ids = frozenset(ignore_ids)
+        self.on_event = on_event or (lambda kind, text: None)
+        self.index = ch.index
+        n = len(ch)
+        self.values = np.full(n, np.nan)
+        self.lo = np.array([c.min for c in ch.channels])
+        self.hi = np.array([c.max for c in ch.channels])
+        self.names = ch.names
+        self.counters = AssemblyCounters()
+        self._tick_id = layout.tick.frame_id
+        self._fast_bit = {c.frame_id: 1 << i for i, c in enumerate(layout.fast)}
+        self._all_fast = (1 << len(layout.fast)) - 1
+        self._slow_ids = {c.frame_id for c in layout.slow}
+        self._codec = layout.codec.by_id
+        self._chan = {fid: list(idx) for fid, idx in layout.channel_index.items()}
+        self._pending_fresh = np.zeros(n, dtype=bool)  # slow channels received between ticks
+        self._open = False
+        self._oor = False
+        self._pending_oor = False
+        self._first_time: float | None = None
+        self._last_tick: int | None = None
+        self._wrap = 0.0
+        self._last_raw_time: float | None = None
+        self._last_rx: float = -math.inf
+
+    # ------------------------------------------------------------------------------------------
+    def push(self, msg: can.Message) -> list[Sample]:
+        """File one received frame; returns the samples it completed (usually zero or one)."""
+        c = self.counters
+        c.frames_in += 1
+        if msg.is_error_frame:
+            c.error_frames += 1
+            self.on_event("error_frame", f"error frame at t={msg.timestamp:.6f}")
+            return []
+        fid = msg.arbitration_id
+        codec = self._codec.get(fid) if not msg.is_remote_frame else None
+        if codec is None or msg.is_extended_id != codec.is_extended:
+            if fid in self.ignore_ids:
+                c.ignored += 1
+            else:
+                c.unknown_id += 1
+                self.on_event("unknown_id", f"unknown frame ID 0x{fid:X} (DLC {msg.dlc}) at t={msg.timestamp:.6f}")
+            return []
+        if msg.dlc != codec.length or len(msg.data) != codec.length:
+            c.wrong_dlc += 1
+            self.on_event("wrong_dlc", f"{codec.name} (0x{fid:X}): DLC {len(msg.data)}, DBC says {codec.length}")
+            return []
+        try:
+            decoded = codec.decode(bytes(msg.data))
+        except Exception as exc:  # a codec failure must never stop the daemon
+            c.decode_errors += 1
+            self.on_event("decode_error", f"{codec.name} (0x{fid:X}): {exc}")
+            return []
+        ts = msg.timestamp
+        out: list[Sample] = []
+        if self._open and ts - self._last_rx > self.idle_close and fid != self._tick_id:
+            out.extend(self._close())
+        self._last_rx = ts
+        if fid == self._tick_id:
+            if self._open:
+                out.extend(self._close())
+            self._open_tick(decoded[0], ts)
+            return out
+        if fid in self._slow_ids:
+            self._store(fid, codec, decoded, self._fresh if self._open else self._pending_fresh)
+            if self._open and ts - self._tick_ts > self.late_after:
+                self._flags |= FLAG_LATE_FRAME
+            return out
+        bit = self._fast_bit[fid]
+        if not self._open or self._received & bit:
+            c.late_frames += 1
+            why = "its tick was already closed" if not self._open else "it arrived twice in one tick"
+            self.on_event("late_frame", f"{codec.name} (0x{fid:X}) at t={ts:.6f} dropped: {why}")
+            return out
+        if ts - self._tick_ts > self.late_after:
+            self._flags |= FLAG_LATE_FRAME
+            c.late_frames += 1
+            self.on_event("late_frame", f"{codec.name} (0x{fid:X}) {1e3 * (ts - self._tick_ts):.3f} ms after its tick")
+        self._received |= bit
+        self._store(fid, codec, decoded, self._fresh)
+        if self._received == self._all_fast:
+            out.extend(self._close())
+        return out
+
+    def poll(self, now: float) -> list[Sample]:
+        """Close an open tick if no frame has arrived for idle_close_s (now: same clock as timestamps)."""
+        if self._open and now - self._last_rx > self.idle_close:
+            return self._close()
+        return []
+
+    def flush(self) -> list[Sample]:
+        """End of stream: close the open tick, if any."""
+        return self._close() if self._open else []
+
+    # ------------------------------------------------------------------------------------------
+    def _store(self, fid: int, codec, decoded, fresh: np.ndarray) -> None:
+        idx = self._chan[fid]
+        for j, v in zip(idx, decoded):
+            self.values[j] = v
+            if self.lo[j] <= v <= self.hi[j]:
+                fresh[j] = True
+            else:
+                fresh[j] = False
+                if self._open:
+                    self._oor = True
+                else:
+                    self._pending_oor = True
+                c = self.counters
+                c.out_of_range += 1
+                name = self.names[j]
+                c.out_of_range_by_channel[name] = c.out_of_range_by_channel.get(name, 0) + 1
+                self.on_event("out_of_range", f"{name} = {v:.6g} outside [{self.lo[j]:g}, {self.hi[j]:g}] "
+                                              f"({codec.name} 0x{fid:X})")
+
+    def _open_tick(self, raw_time: float, ts: float) -> None:
+        if self._last_raw_time is not None and raw_time < self._last_raw_time - 0.5 * _TIME_WRAP_S:
+            self._wrap += _TIME_WRAP_S
+        t = raw_time + self._wrap
+        if self._first_time is None:
+            self._first_time = t
+        tick = int(round((t - self._first_time) / self.period))
+        flags = 0
+        if self._last_tick is not None:
+            if tick <= self._last_tick:
+                self.counters.tick_out_of_order += 1
+                self.on_event("tick_out_of_order", f"tick time {t:.6f} s not after the previous tick; ignored")
+                self._open = False
+                return
+            if tick > self._last_tick + 1:
+                flags |= FLAG_TICK_GAP
+                self.counters.lost_ticks += tick - self._last_tick - 1
+                self.on_event("tick_gap", f"{tick - self._last_tick - 1} tick(s) lost before t={t:.6f} s")
+        self._last_raw_time = raw_time
+        self._open = True
+        self._t = t
+        self._tick = tick
+        self._tick_ts = ts
+        self._received = 0
+        self._flags = flags
+        self._oor = self._pending_oor
+        self._pending_oor = False
+        self._fresh = self._pending_fresh
+        self._pending_fresh = np.zeros(len(self.values), dtype=bool)
+
+    def _close(self) -> list[Sample]:
+        self._open = False
+        flags = self._flags
+        if self._received != self._all_fast:
+            flags |= FLAG_MISSING_FRAME
+            missing = [c.name for c in self.layout.fast if not self._received & self._fast_bit[c.frame_id]]
+            self.counters.missing_frames += len(missing)
+            self.on_event("missing_frame", f"tick t={self._t:.6f} s closed without {', '.join(missing)}")
+        if self._oor:
+            flags |= FLAG_OUT_OF_RANGE
+        self._last_tick = self._tick
+        self.counters.samples += 1
+        if flags:
+            self.counters.flagged_samples += 1
+        return [Sample(self._t, self._tick, self.values.copy(), self._fresh, flags, self.index)]

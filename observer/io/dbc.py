@@ -1,0 +1,303 @@
+"""DBC databases (cantools) and a fast frame codec, CRC-8 and bus load.
+
+``load_dbc`` parses a DBC with cantools (strict). ``FrameCodec`` is built from a cantools message:
+for byte-aligned big-endian (Motorola) 8/16/32-bit signals, which is every fast frame of the
+thesis layout (ch. 6.3: four 16-bit channels per 8-byte frame), it packs and unpacks with ``struct``
+(about 1 us a frame); any other layout falls back to cantools. Tests check both paths against each
+other and against hand ``struct`` packing.
+
+Quantisation (what the 2D sensor interface does, 6.5.1): ``raw = round((value - offset) / scale)``,
+saturated to the DBC [min, max] range (an ADC saturates; it does not wrap), so
+``decode(encode(x))`` is within half a step of ``x`` inside the range. A signal with a ``VAL_``
+entry named ``SNA`` encodes NaN as that raw value and decodes it back to NaN; a NaN for a signal
+without SNA is an error.
+
+Bus load: worst-case frame length with bit stuffing (Davis, Burns, Bril, Lukkien 2007,
+"Controller Area Network schedulability analysis: refuted, revisited and revised", eq. 1)::
+
+    bits = g + 8 n + 13 + floor((g + 8 n - 1) / 4),    g = 34 (11-bit ID) or 54 (29-bit ID)
+
+including the 3-bit inter-frame space; load = sum(bits / cycle_time) / bitrate.
+"""
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+from typing import Iterable, Sequence
+
+import cantools
+import numpy as np
+
+from observer.config import repo_root
+
+
+class DbcError(ValueError):
+    """A DBC file cannot be used; str() names the file and the message or signal."""
+
+
+def logger_dbc_path() -> Path:
+    return repo_root() / "can_dbc" / "logger_2d.dbc"
+
+
+def observer_dbc_path() -> Path:
+    return repo_root() / "can_dbc" / "observer.dbc"
+
+
+def load_dbc(path: str | Path) -> cantools.database.can.Database:
+    """Parse a DBC file with cantools (strict: overlapping signals are an error)."""
+    path = Path(path)
+    try:
+        return cantools.database.load_file(str(path), database_format="dbc", strict=True)
+    except FileNotFoundError:
+        raise DbcError(f"{path}: DBC file not found") from None
+    except Exception as exc:  # cantools raises several types; keep the file name in the message
+        raise DbcError(f"{path}: cannot parse DBC: {exc}") from None
+
+
+# ---------------------------------------------------------------------------------------------
+_STRUCT_CHARS = {(8, False): "B", (8, True): "b", (16, False): "H", (16, True): "h",
+                 (32, False): "I", (32, True): "i"}
+
+
+@dataclass(frozen=True)
+class SignalSpec:
+    name: str
+    scale: float
+    offset: float
+    raw_lo: int       # saturation limits in raw digits (DBC [min, max] inside the bit width)
+    raw_hi: int
+    sna: int | None   # raw value meaning "signal not available" (NaN), from VAL_ "SNA"
+    unit: str
+
+
+class FrameCodec:
+    """Encode/decode one CAN message of a DBC, physical values in signal order."""
+
+    def __init__(self, message: cantools.database.can.Message, source: str = ""):
+        self.message = message
+        self.name: str = message.name
+        self.frame_id: int = message.frame_id
+        self.is_extended: bool = message.is_extended_frame
+        self.length: int = message.length
+        self.source = source
+        cyc = message.cycle_time
+        self.cycle_time_s: float | None = None if not cyc else float(cyc) / 1000.0
+        specs = []
+        for s in message.signals:
+            if s.is_float or s.is_multiplexer or s.multiplexer_ids:
+                raise DbcError(f"{source}: message {self.name} signal {s.name}: float or multiplexed "
+                               "signals are not used on this bus")
+            width_lo = -(1 << (s.length - 1)) if s.is_signed else 0
+            width_hi = (1 << (s.length - 1)) - 1 if s.is_signed else (1 << s.length) - 1
+            scale, offset = float(s.scale), float(s.offset)
+            lo = width_lo if s.minimum is None else max(width_lo, math.ceil((s.minimum - offset) / scale - 1e-9))
+            hi = width_hi if s.maximum is None else min(width_hi, math.floor((s.maximum - offset) / scale + 1e-9))
+            sna = None
+            if s.choices:
+                for raw, label in s.choices.items():
+                    if str(label) == "SNA":
+                        sna = int(raw)
+            specs.append(SignalSpec(s.name, scale, offset, lo, hi, sna, s.unit or ""))
+        self.signals: tuple[SignalSpec, ...] = tuple(specs)
+        self.signal_names: tuple[str, ...] = tuple(s.name for s in specs)
+        self._scale = np.array([s.scale for s in specs])
+        self._offset = np.array([s.offset for s in specs])
+        self._lo = np.array([s.raw_lo for s in specs], dtype=np.int64)
+        self._hi = np.array([s.raw_hi for s in specs], dtype=np.int64)
+        self._fmt = self._struct_format(message)
+        self._struct = struct.Struct(self._fmt) if self._fmt else None
+        self.np_dtype = self._numpy_dtype() if self._fmt else None
+        self._scale_t = tuple(self._scale)
+        self._offset_t = tuple(self._offset)
+        self._sna_any = any(s.sna is not None for s in specs)
+
+    # -- layout -----------------------------------------------------------------------------
+    def _struct_format(self, message) -> str | None:
+        """'>HHHH'-like format if every signal is a byte-aligned big-endian 8/16/32-bit field."""
+        fields = []
+        for s in message.signals:
+            char = _STRUCT_CHARS.get((s.length, bool(s.is_signed)))
+            if s.byte_order != "big_endian" or char is None or s.start % 8 != 7:
+                return None
+            fields.append((s.start // 8, s.length // 8, char))
+        order = sorted(range(len(fields)), key=lambda i: fields[i][0])
+        if order != list(range(len(fields))):
+            return None  # keep signal order == byte order so unpack returns signal order
+        fmt, pos = ">", 0
+        for byte, size, char in fields:
+            if byte < pos:
+                return None
+            fmt += "x" * (byte - pos) + char
+            pos = byte + size
+        if pos > self.length:
+            return None
+        return fmt + "x" * (self.length - pos)
+
+    def _numpy_dtype(self) -> np.dtype:
+        names, formats, offsets = [], [], []
+        pos = 0
+        for s, (byte, size) in zip(self.message.signals, self._byte_fields()):
+            names.append(s.name)
+            formats.append((">i" if s.is_signed else ">u") + str(size))
+            offsets.append(byte)
+        return np.dtype({"names": names, "formats": formats, "offsets": offsets, "itemsize": self.length})
+
+    def _byte_fields(self):
+        return [(s.start // 8, s.length // 8) for s in self.message.signals]
+
+    @property
+    def fast(self) -> bool:
+        return self._struct is not None
+
+    @property
+    def resolution(self) -> np.ndarray:
+        """Quantisation step of each signal (physical units)."""
+        return self._scale.copy()
+
+    # -- quantisation -----------------------------------------------------------------------
+    def quantise(self, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Physical values (..., n_signals) -> (raw int64 digits, saturated bool mask).
+
+        NaN becomes the SNA raw value where the signal has one; otherwise ValueError.
+        """
+        v = np.asarray(values, dtype=np.float64)
+        nan = np.isnan(v)
+        raw_f = np.round((np.where(nan, 0.0, v) - self._offset) / self._scale)
+        sat = (raw_f < self._lo) | (raw_f > self._hi)
+        raw = np.clip(raw_f, self._lo, self._hi).astype(np.int64)
+        if nan.any():
+            sna = np.array([s.sna if s.sna is not None else 0 for s in self.signals], dtype=np.int64)
+            has = np.array([s.sna is not None for s in self.signals])
+            bad = nan & ~has
+            if bad.any():
+                j = int(np.argwhere(bad)[0][-1])
+                raise ValueError(f"{self.name}.{self.signal_names[j]}: NaN cannot be encoded "
+                                 "(signal has no SNA value)")
+            raw = np.where(nan, sna, raw)
+            sat = sat & ~nan
+        return raw, sat
+
+    # -- single frame -----------------------------------------------------------------------
+    def encode(self, values: Sequence[float]) -> bytes:
+        """Physical values in signal order -> payload bytes (quantised, saturated)."""
+        raw, _ = self.quantise(np.asarray(values, dtype=np.float64))
+        return self.pack_raw(raw)
+
+    def pack_raw(self, raw: Sequence[int]) -> bytes:
+        if self._struct is not None:
+            return self._struct.pack(*(int(r) for r in raw))
+        data = dict(zip(self.signal_names, (int(r) for r in raw)))
+        return bytes(self.message.encode(data, scaling=False, strict=False))
+
+    def encode_dict(self, values: dict[str, float]) -> bytes:
+        return self.encode([values[n] for n in self.signal_names])
+
+    def decode(self, data: bytes) -> list[float]:
+        """Payload -> physical values in signal order (SNA -> NaN). len(data) must equal the DLC."""
+        if self._struct is not None:
+            raw = self._struct.unpack(data)
+        else:
+            d = self.message.decode(data, decode_choices=False, scaling=False)
+            raw = [int(d[n]) for n in self.signal_names]
+        out = [r * s + o for r, s, o in zip(raw, self._scale_t, self._offset_t)]
+        if self._sna_any:
+            for j, spec in enumerate(self.signals):
+                if spec.sna is not None and raw[j] == spec.sna:
+                    out[j] = math.nan
+        return out
+
+    def decode_raw(self, data: bytes) -> tuple[int, ...]:
+        if self._struct is not None:
+            return self._struct.unpack(data)
+        d = self.message.decode(data, decode_choices=False, scaling=False)
+        return tuple(int(d[n]) for n in self.signal_names)
+
+    # -- many frames (replay) ---------------------------------------------------------------
+    def pack_many(self, raw: np.ndarray) -> bytes:
+        """(n, n_signals) raw digits -> n payloads concatenated (n * length bytes)."""
+        raw = np.asarray(raw)
+        if self.np_dtype is not None:
+            arr = np.zeros(raw.shape[0], dtype=self.np_dtype)
+            for j, name in enumerate(self.signal_names):
+                arr[name] = raw[:, j]
+            return arr.tobytes()
+        return b"".join(self.pack_raw(row) for row in raw)
+
+
+class DbcCodec:
+    """All messages of one DBC, by frame ID and by name."""
+
+    def __init__(self, path: str | Path):
+        self.path = Path(path)
+        self.db = load_dbc(self.path)
+        self.codecs: tuple[FrameCodec, ...] = tuple(FrameCodec(m, str(self.path)) for m in self.db.messages)
+        self.by_id: dict[int, FrameCodec] = {c.frame_id: c for c in self.codecs}
+        self.by_name: dict[str, FrameCodec] = {c.name: c for c in self.codecs}
+        self.signal_owner: dict[str, FrameCodec] = {}
+        for c in self.codecs:
+            for n in c.signal_names:
+                self.signal_owner[n] = c
+
+    def __getitem__(self, name: str) -> FrameCodec:
+        try:
+            return self.by_name[name]
+        except KeyError:
+            raise DbcError(f"{self.path}: no message named {name!r}") from None
+
+
+@lru_cache(maxsize=8)
+def cached_codec(path: str) -> DbcCodec:
+    return DbcCodec(path)
+
+
+# ---------------------------------------------------------------------------------------------
+def crc8_j1850(data: bytes | Iterable[int], init: int = 0xFF, xor_out: int = 0xFF) -> int:
+    """CRC-8 SAE J1850: polynomial 0x1D, init 0xFF, final XOR 0xFF, not reflected (check 0x4B)."""
+    crc = init
+    for byte in data:
+        crc = _CRC8_TABLE[crc ^ byte]
+    return crc ^ xor_out
+
+
+def _crc8_table() -> tuple[int, ...]:
+    table = []
+    for i in range(256):
+        c = i
+        for _ in range(8):
+            c = ((c << 1) ^ 0x1D) & 0xFF if c & 0x80 else (c << 1) & 0xFF
+        table.append(c)
+    return tuple(table)
+
+
+_CRC8_TABLE = _crc8_table()
+
+
+# ---------------------------------------------------------------------------------------------
+def frame_bits_worst_case(dlc: int, extended: bool = False) -> int:
+    """Worst-case bits on the wire for a data frame incl. stuffing and inter-frame space."""
+    g = 54 if extended else 34
+    return g + 8 * dlc + 13 + (g + 8 * dlc - 1) // 4
+
+
+@dataclass(frozen=True)
+class MessageLoad:
+    name: str
+    frame_id: int
+    dlc: int
+    cycle_time_s: float
+    bits: int
+    load: float  # fraction of the bitrate
+
+
+def bus_load(codec: DbcCodec, bitrate: float = 1_000_000.0) -> list[MessageLoad]:
+    """Worst-case bus load of every message (each must have a GenMsgCycleTime)."""
+    out = []
+    for c in codec.codecs:
+        if not c.cycle_time_s:
+            raise DbcError(f"{codec.path}: message {c.name} has no GenMsgCycleTime attribute")
+        bits = frame_bits_worst_case(c.length, c.is_extended)
+        out.append(MessageLoad(c.name, c.frame_id, c.length, c.cycle_time_s, bits, bits / c.cycle_time_s / bitrate))
+    return out

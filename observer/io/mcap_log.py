@@ -1,0 +1,151 @@
+"""MCAP logging with JSON-schema channels that Foxglove plots as they are.
+
+Topics (one flat JSON object per message, numbers or null; log time = publish time = sample time in ns):
+
+* ``/logger/raw``        every assembled sample: t_s, tick, flags, fresh_mask, every channel
+* ``/observer/estimate`` every core output: t_s, tick, step_us and every estimate key
+* ``/observer/tc_abs``   t_s, tick, tc_torque_reduction_nm, abs_front_factor, abs_rear_factor
+* ``/observer/status``   100 Hz daemon status: alive counter, state, fault bits, counters
+
+Crash safety: the writer closes the open chunk every ``flush_period_s`` (and when it reaches
+``chunk_size_bytes``), so a killed process leaves a file whose completed chunks are readable with
+``read_messages`` (a streaming reader that stops cleanly at the truncated tail). A clean ``close``
+writes the summary and footer (seekable, indexed file).
+"""
+from __future__ import annotations
+
+import csv
+import json
+import math
+import time
+from pathlib import Path
+from typing import Iterable, Iterator
+
+from mcap.exceptions import McapError
+from mcap.reader import StreamReader
+from mcap.records import Channel, Message, Schema
+from mcap.writer import CompressionType, Writer
+
+TOPIC_RAW = "/logger/raw"
+TOPIC_ESTIMATE = "/observer/estimate"
+TOPIC_TC_ABS = "/observer/tc_abs"
+TOPIC_STATUS = "/observer/status"
+TOPICS = (TOPIC_RAW, TOPIC_ESTIMATE, TOPIC_TC_ABS, TOPIC_STATUS)
+
+_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
+
+
+def json_schema(title: str, fields: Iterable[str], integer_fields: Iterable[str] = ()) -> dict:
+    ints = set(integer_fields)
+    props = {f: {"type": "integer"} if f in ints else {"type": ["number", "null"]} for f in fields}
+    return {"$schema": "https://json-schema.org/draft/2020-12/schema", "title": title, "type": "object",
+            "properties": props, "additionalProperties": {"type": ["number", "null", "boolean", "integer"]}}
+
+
+def _clean(value):
+    """JSON has no NaN/Infinity: non-finite numbers become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+class McapLogger:
+    """Write JSON messages to an MCAP file; ``add_topic`` once, then ``log`` per message."""
+
+    def __init__(self, path: str | Path, *, chunk_size_bytes: int = 262144, flush_period_s: float = 0.5,
+                 compression: str = "zstd", profile: str = "motobs"):
+        if compression not in _COMPRESSION:
+            raise ValueError(f"mcap compression must be one of {', '.join(_COMPRESSION)}, got {compression!r}")
+        self.path = Path(path)
+        self._fh = open(self.path, "wb")
+        self._writer = Writer(self._fh, chunk_size=chunk_size_bytes, compression=_COMPRESSION[compression])
+        self._writer.start(profile=profile, library="motobs")
+        self._channels: dict[str, int] = {}
+        self._seq: dict[str, int] = {}
+        self._flush_period = flush_period_s
+        self._last_flush = time.monotonic()
+        self.messages = 0
+        self.closed = False
+
+    def add_topic(self, topic: str, schema: dict) -> None:
+        sid = self._writer.register_schema(name=schema.get("title", topic), encoding="jsonschema",
+                                           data=json.dumps(schema).encode())
+        self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="json",
+                                                              schema_id=sid)
+        self._seq[topic] = 0
+
+    def log(self, topic: str, t_s: float, payload: dict) -> None:
+        if self.closed:
+            return
+        ns = int(round(t_s * 1e9))
+        data = json.dumps({k: _clean(v) for k, v in payload.items()}, allow_nan=False,
+                          separators=(",", ":")).encode()
+        seq = self._seq[topic]
+        self._seq[topic] = seq + 1
+        self._writer.add_message(self._channels[topic], log_time=ns, data=data, publish_time=ns, sequence=seq)
+        self.messages += 1
+        now = time.monotonic()
+        if now - self._last_flush >= self._flush_period:
+            self.flush()
+
+    def flush(self) -> None:
+        """Close the open chunk and push it to the OS (readable even if the process is killed next)."""
+        self._writer.flush()
+        self._last_flush = time.monotonic()
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        self._writer.finish()
+        self._fh.close()
+
+    def __enter__(self) -> "McapLogger":
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
+
+
+def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iterator[tuple[str, int, dict]]:
+    """(topic, log_time_ns, payload) for every message, in file order.
+
+    Works on complete files and on files cut off by a killed writer: reading stops at the first
+    truncated or unreadable record (everything before it is returned).
+    """
+    wanted = set(topics) if topics is not None else None
+    channels: dict[int, Channel] = {}
+    with open(path, "rb") as fh:
+        reader = StreamReader(fh, skip_magic=False, validate_crcs=True)
+        records = reader.records
+        while True:
+            try:
+                record = next(records)
+            except StopIteration:
+                return
+            except (McapError, EOFError, ValueError, OSError, Exception):  # truncated tail of a killed file
+                return
+            if isinstance(record, Channel):
+                channels[record.id] = record
+            elif isinstance(record, Message):
+                ch = channels.get(record.channel_id)
+                if ch is None or (wanted is not None and ch.topic not in wanted):
+                    continue
+                yield ch.topic, record.log_time, json.loads(record.data)
+
+
+def mcap_to_csv(path: str | Path, topic: str, out: str | Path) -> int:
+    """Export one topic's messages to CSV (columns = union of keys in first-seen order); returns rows."""
+    rows = [payload for _, _, payload in read_messages(path, [topic])]
+    if not rows:
+        raise ValueError(f"{path}: no messages on topic {topic!r}")
+    keys: dict[str, None] = {}
+    for r in rows:
+        for k in r:
+            keys.setdefault(k, None)
+    with open(out, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(list(keys))
+        for r in rows:
+            w.writerow(["nan" if r.get(k) is None else r.get(k) for k in keys])
+    return len(rows)

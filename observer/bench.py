@@ -13,6 +13,7 @@ from typing import Callable
 
 # Add a line here when a subsystem brings a benchmark.
 BENCH_MODULES: tuple[str, ...] = (
+    "observer.tyre.bench",       # tyre_eval_us (scalar, both tyres), tyre_eval_vec_us_per_point
 )
 
 

@@ -13,6 +13,7 @@ import sys
 # Add a line here when a subsystem brings its own subcommand(s).
 COMMAND_MODULES: tuple[str, ...] = (
     "observer.bench",
+    "observer.cli.tyre_commands",  # tyre eval, tyre plot (observer/tyre)
     "observer.cli.io_commands",   # replay, decode, run, dbc, mcap-to-csv (observer/io)
 )
 

@@ -2,7 +2,9 @@
 # Table 1; numbers as in ../../../shared/reference/meijaard2007_benchmark.md.
 # Mapping to the 11-DOF model: benchmark rear frame B -> main frame A, front frame H -> steering F,
 # wheels R, F -> D, G. Swing-arm and fork lower are massless and their coordinates locked (q1, q2);
-# knife-edge wheels (crown radius 0) with rigid vertical tyres (q3, q4 locked).
+# knife-edge wheels (crown radius 0). The rigid, non-slipping wheels are approached by the linear tyre
+# (observer/model/linear_tyre.py) with large vertical and slip stiffnesses and no relaxation: the
+# rolling constraints become stiff dampers whose limit is the benchmark (the tyre DOFs q3, q4 stay free).
 # Axes: the benchmark uses z down, y right; converted here to ISO (z up, y left): z -> -z,
 # and the inertia product I_xz changes sign.
 name: meijaard2007
@@ -11,7 +13,7 @@ environment:
 reference_pose:
   tyre_defl_front_m: 0.0
   tyre_defl_rear_m: 0.0
-locked_coordinates: [1, 2, 3, 4]     # benchmark: no suspension, rigid wheels
+locked_coordinates: [1, 2]           # benchmark: no suspension
 geometry:
   swingarm_pivot_P: [0.45, 0.35]     # arbitrary (massless, locked swing-arm); not a benchmark value
   rear_axle: [0.0, 0.3]              # rR = 0.3 m
@@ -49,20 +51,20 @@ tyres:
   front:
     radius_m: 0.35                   # rF
     crown_radius_m: 0.0              # knife edge
-    vertical_stiffness_npm: 1.0e6    # unused while q3 is locked; estimate (stiff)
-    vertical_damping_nspm: 1.0e3     # unused while q3 is locked; estimate
+    vertical_stiffness_npm: 1.0e+7    # estimate: rigid-wheel limit (0.06 mm static deflection)
+    vertical_damping_nspm: 1.0e+3     # estimate: damps the stiff vertical tyre mode
     linear:                          # no-slip benchmark: large stiffness, short relaxation (estimates)
-      cornering_stiffness_per_rad: 1000.0
+      cornering_stiffness_per_rad: 1.0e+4
       camber_stiffness_per_rad: 0.0  # knife edge: no camber thrust, rolling constraint only
-      longitudinal_stiffness: 1000.0
+      longitudinal_stiffness: 1.0e+4
       relaxation_length_m: 0.0
   rear:
     radius_m: 0.3                    # rR
     crown_radius_m: 0.0
-    vertical_stiffness_npm: 1.0e6
-    vertical_damping_nspm: 1.0e3
+    vertical_stiffness_npm: 1.0e+7
+    vertical_damping_nspm: 1.0e+3
     linear:
-      cornering_stiffness_per_rad: 1000.0
+      cornering_stiffness_per_rad: 1.0e+4
       camber_stiffness_per_rad: 0.0
-      longitudinal_stiffness: 1000.0
+      longitudinal_stiffness: 1.0e+4
       relaxation_length_m: 0.0

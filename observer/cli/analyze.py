@@ -1,0 +1,18 @@
+"""`motobs analyze ...`: the analysis command group. Each module in ANALYZE_MODULES exposes
+``register(sub)`` adding one analyze sub-command (argparse sub-parser with set_defaults(func=...))."""
+from __future__ import annotations
+
+import importlib
+
+# Add a line here when a subsystem brings an analyze sub-command.
+ANALYZE_MODULES: tuple[str, ...] = (
+    "observer.cli.analyze_modes",
+)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("analyze", help="model analyses (modes, ...)")
+    asub = p.add_subparsers(dest="analyze_command", metavar="ANALYSIS")
+    for name in ANALYZE_MODULES:
+        importlib.import_module(name).register(asub)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

@@ -1,0 +1,95 @@
+"""`motobs analyze modes`: eigenvalues and named modes of the linearised model (observer/model/linearise.py).
+
+    motobs analyze modes --bike CFG --speeds 3,5,10 [--roll-deg R] [--rigid-tyres] --json OUT.json [--plot OUT.png]
+
+writes {"modes": [{"speed_mps": v, "roll_deg": r, "eigenvalues": [[re, im], ...],
+                   "named": {"weave": [re, im], "capsize": [re, 0], ...},
+                   "frequency_hz": {...}, "damping_ratio": {...}, "steady": {...}}]}
+Tyre law: the linear slip-stiffness tyre of the bike file (observer/model/linear_tyre.py); --rigid-tyres
+takes its no-slip limit (large stiffnesses, no relaxation).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+
+import numpy as np
+
+
+def register(sub) -> None:
+    p = sub.add_parser("modes", help="eigenvalues and named modes (weave, capsize, wobble, ...) vs speed")
+    p.add_argument("--bike", required=True, help="bike YAML (configs/bikes/...)")
+    p.add_argument("--speeds", required=True, help="comma-separated speeds, m/s")
+    p.add_argument("--roll-deg", type=float, default=0.0, help="steady-turn roll angle, deg (default 0)")
+    p.add_argument("--rigid-tyres", action="store_true", help="no-slip limit of the linear tyre")
+    p.add_argument("--json", required=True, metavar="OUT.json")
+    p.add_argument("--plot", metavar="OUT.png", help="root-locus plot of the named modes")
+    p.add_argument("--max-abs", type=float, default=None,
+                   help="list only eigenvalues with |lambda| below this (1/s); default: all")
+    p.set_defaults(func=_cmd)
+
+
+def _speeds(text: str) -> list[float]:
+    try:
+        vals = [float(s) for s in text.split(",") if s.strip()]
+    except ValueError:
+        raise SystemExit(f"--speeds: expected comma-separated numbers, got {text!r}")
+    if not vals or any(v <= 0 for v in vals):
+        raise SystemExit(f"--speeds: expected positive speeds in m/s, got {text!r}")
+    return vals
+
+
+def analyse(bike_path: str, speeds: list[float], roll_deg: float = 0.0, rigid: bool = False,
+            max_abs: float | None = None) -> dict:
+    from observer.model.linear_tyre import LinearTyreLaw
+    from observer.model.linearise import frequency_damping, modes
+    from observer.model.params import load_bike
+
+    bp = load_bike(bike_path)
+    law = LinearTyreLaw(bp, rigid=rigid)
+    out = []
+    for v in speeds:
+        res = modes(bp, law, v, math.radians(roll_deg))
+        lam = res["eigenvalues"]
+        keep = [l for l in lam if max_abs is None or abs(l) < max_abs]
+        named = {n: [float(lam[k].real), float(lam[k].imag)] for n, k in res["named"].items()}
+        fd = {n: frequency_damping(lam[k]) for n, k in res["named"].items()}
+        out.append({"speed_mps": v, "roll_deg": roll_deg,
+                    "eigenvalues": [[float(l.real), float(l.imag)] for l in keep],
+                    "named": named,
+                    "frequency_hz": {n: f for n, (f, _) in fd.items()},
+                    "damping_ratio": {n: z for n, (_, z) in fd.items()},
+                    "steady": res["steady"]})
+    return {"bike": bp.name, "rigid_tyres": rigid, "modes": out}
+
+
+def plot(result: dict, path: str) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(7, 5))
+    names = sorted({n for m in result["modes"] for n in m["named"]})
+    for n in names:
+        pts = np.array([m["named"][n] for m in result["modes"] if n in m["named"]])
+        ax.plot(pts[:, 0], pts[:, 1], "o-", label=n)
+    ax.axvline(0, color="k", lw=0.5)
+    ax.set_xlabel("Re(lambda), 1/s")
+    ax.set_ylabel("Im(lambda), rad/s")
+    ax.set_title(f"{result['bike']}: named modes vs speed")
+    ax.legend()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _cmd(args) -> int:
+    result = analyse(args.bike, _speeds(args.speeds), args.roll_deg, args.rigid_tyres, args.max_abs)
+    with open(args.json, "w") as fh:
+        json.dump(result, fh, indent=2)
+    for m in result["modes"]:
+        text = ", ".join(f"{n} {re:+.3f}{im:+.3f}i" for n, (re, im) in sorted(m["named"].items()))
+        print(f"v = {m['speed_mps']:g} m/s, roll {m['roll_deg']:g} deg: {text}", file=sys.stderr)
+    if args.plot:
+        plot(result, args.plot)
+    return 0

@@ -1,0 +1,304 @@
+"""Linearisation of the full non-linear model about a steady state, and its modes (issue 4 item 5).
+
+Better than the thesis's regression on training data (7.8): the Jacobian of the full non-linear model
+(observer/model/kane.py) plus a force law (tyres, suspension), by central differences, about a steady
+state found by root-finding.
+
+Reduced state. Translation along the road (q7, q8), the wheel rotation angles (q5, q6) and yaw (q10)
+are ignorable when the ground velocity is expressed in the heading frame M:
+    v_long = cos(q10) u7 + sin(q10) u8,   v_lat = -sin(q10) u7 + cos(q10) u8,
+    dv_long/dt = du7/dt + u10 v_lat,       dv_lat/dt = du8/dt - u10 v_long     (at q10 = 0)
+so the linearised system is time-invariant also in a steady turn. State
+    xr = [q_r for r in (1, 2, 3, 4, 9, 11) not locked] + [u_r for r = 1..11 not locked (u7 -> v_long,
+          u8 -> v_lat)] + [tyre states of the force law]
+Locked coordinates (bike file, e.g. Meijaard: suspension) are held at their reference values and their
+rows/columns removed from K (a holonomic lock: the constraint forces do no work on the free coordinates).
+
+Steady state at speed v and roll phi: unknowns q1..q4 (free), steer q11, wheel spins u5, u6, lateral
+ground speed v_lat, yaw rate u10, drive torque Trwy and steering torque Tsteer; equations du/dt = 0
+(heading frame) for the 11 speeds.
+
+Mode names come from the eigenvector shapes (displacement-equivalent amplitudes d_r = q_r, or u_r/lambda
+for speeds without a coordinate in the state; lengths divided by the wheelbase):
+  lateral (roll, steer, yaw, side-slip) vs in-plane (suspension, tyre deflection, spin, forward motion);
+  lateral real: capsize (roll > steer), castering (steer > roll); lateral oscillatory: weave (roll
+  comparable with steer), wobble (steer > WOBBLE_STEER_ROLL x roll); in-plane oscillatory: wheel_hop
+  (suspension stroke larger than the sprung-frame motion), suspension (bounce/pitch: frame moves more
+  than the stroke). Modes dominated by side-slip (lateral sliding of the rear contact) or by spin and
+  forward motion are tyre-slip / speed modes (listed, not named). Slip: linearised lateral velocity of
+  the wheel material points at the contacts over |lambda| and the wheelbase; a rolling mechanical mode
+  has little, a tyre mode is mostly slip.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import linalg, optimize
+
+from observer.model import kane
+
+POS_COORDS = (1, 2, 3, 4, 9, 11)
+WOBBLE_STEER_ROLL = 4.0
+SLIP_DOMINANT = 0.1      # slip > this x (roll + steer + yaw): a tyre side-slip mode (rolling modes: < 0.01)
+LAMBDA_FLOOR = 1e-3       # 1/s: neutral modes (speed, heading) keep their speed shape
+
+
+class ReducedModel:
+    """The non-linear model in the reduced, heading-frame state xr (module docstring)."""
+
+    def __init__(self, params, law, locked=None):
+        self.params = params
+        self.law = law
+        locked = tuple(params.locked if locked is None else locked)
+        self.locked = locked
+        self.pos = [r for r in POS_COORDS if r not in locked]
+        self.spd = [r for r in range(1, 12) if r not in locked]
+        self.fi = np.array([r - 1 for r in self.spd])
+        self.n_pos, self.n_spd, self.n_tyre = len(self.pos), len(self.spd), law.n_states
+        self.nx = self.n_pos + self.n_spd + self.n_tyre
+        self.ws = kane.Workspace()
+        self.names = [f"q{r}" for r in self.pos] + [
+            {7: "v_long", 8: "v_lat"}.get(r, f"u{r}") for r in self.spd] + [f"tyre{j}" for j in range(self.n_tyre)]
+
+    def unpack(self, xr):
+        q = self.params.q_reference()
+        u = np.zeros(11)
+        for i, r in enumerate(self.pos):
+            q[r - 1] = xr[i]
+        for i, r in enumerate(self.spd):
+            u[r - 1] = xr[self.n_pos + i]
+        return q, u, xr[self.n_pos + self.n_spd:]
+
+    def rhs(self, xr, extra_in=None):
+        q, u, s = self.unpack(xr)
+        ws = kane.evaluate_all(q, u, self.params, self.ws)
+        u_in, ds = self.law.inputs_and_rates(q, u, ws.kin, s)
+        if extra_in is not None:
+            u_in = u_in + extra_in
+        f = ws.fstar + ws.Bf @ u_in
+        fi = self.fi
+        ud = np.zeros(11)
+        ud[fi] = np.linalg.solve(ws.K[np.ix_(fi, fi)], f[fi])
+        ud[6] += u[9] * u[7]        # heading-frame ground velocity (module docstring)
+        ud[7] -= u[9] * u[6]
+        out = np.empty(self.nx)
+        for i, r in enumerate(self.pos):
+            out[i] = u[r - 1]
+        out[self.n_pos:self.n_pos + self.n_spd] = ud[fi]
+        out[self.n_pos + self.n_spd:] = ds
+        return out
+
+
+def _extra(trwy, tsteer):
+    e = np.zeros(21)
+    e[17], e[19] = trwy, tsteer
+    return e
+
+
+def steady_state(model: ReducedModel, speed_mps: float, roll_rad: float = 0.0):
+    """Steady straight running (roll 0) or steady turn at roll `roll_rad` and ground speed `speed_mps`.
+    Returns (xr0, extra_in, info)."""
+    bp = model.params
+    g = bp.gravity_mps2
+    q_ref = bp.q_reference()
+    free_pos = [r for r in model.pos if r != 9]
+    yaw_rate0 = -g * math.tan(roll_rad) / speed_mps
+    wb = float(np.linalg.norm(bp.points_ref["G"] - bp.points_ref["D"]))
+
+    def build(x):
+        q = q_ref.copy()
+        u = np.zeros(11)
+        q[8] = roll_rad
+        for i, r in enumerate(free_pos):
+            q[r - 1] = x[i]
+        k = len(free_pos)
+        u[4], u[5], u[7], u[9] = x[k], x[k + 1], x[k + 2], x[k + 3]
+        u[6] = speed_mps
+        return q, u, x[k + 4], x[k + 5]
+
+    def pack(q, u):
+        xr = np.zeros(model.nx)
+        for i, r in enumerate(model.pos):
+            xr[i] = q[r - 1]
+        for i, r in enumerate(model.spd):
+            xr[model.n_pos + i] = u[r - 1]
+        if model.n_tyre:
+            ws = kane.evaluate_all(q, u, bp, model.ws)
+            xr[model.n_pos + model.n_spd:] = model.law.steady_states(q, u, ws.kin)
+        return xr
+
+    eq_idx = [model.n_pos + i for i, r in enumerate(model.spd) if r in (*free_pos, 5, 6, 7, 8, 9, 10, 11)]
+
+    def residual(x):
+        q, u, trwy, tst = build(x)
+        if 11 in model.locked:
+            tst = 0.0
+        r = model.rhs(pack(q, u), _extra(trwy, tst))
+        return r[eq_idx]
+
+    # Initial guess: static tyre deflections from the weight split, free rolling, steady-turn yaw rate.
+    x0 = [q_ref[r - 1] for r in free_pos]
+    m = bp.total_mass_kg
+    for i, r in enumerate(free_pos):
+        if r in (3, 4):
+            t = model.law.front if r == 3 else model.law.rear
+            x0[i] = 0.5 * m * g / t.k_z
+    x0 += [speed_mps / bp.front.radius_m, speed_mps / bp.rear.radius_m, 0.0, yaw_rate0, 0.0, 0.0]
+    x0 = np.array(x0, float)
+    sol = optimize.least_squares(residual, x0, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14,
+                                 x_scale="jac", max_nfev=400)
+    q, u, trwy, tst = build(sol.x)
+    xr = pack(q, u)
+    info = {"residual": float(np.max(np.abs(sol.fun))), "drive_torque_Nm": float(trwy),
+            "steer_torque_Nm": float(tst), "steer_rad": float(q[10]), "yaw_rate_radps": float(u[9]),
+            "wheelbase_m": wb}
+    return xr, _extra(trwy, tst), info
+
+
+def jacobian(model: ReducedModel, xr0, extra_in, rel_step=1e-6):
+    """Central-difference Jacobian d(rhs)/d(xr) at xr0."""
+    n = model.nx
+    A = np.empty((n, n))
+    for j in range(n):
+        h = rel_step * max(1.0, abs(xr0[j]))
+        xp, xm = xr0.copy(), xr0.copy()
+        xp[j] += h
+        xm[j] -= h
+        A[:, j] = (model.rhs(xp, extra_in) - model.rhs(xm, extra_in)) / (2 * h)
+    return A
+
+
+def _slip_rows(model, xr0, h=1e-7):
+    """Linearised lateral slip velocities of the wheel material points at the front and rear contacts
+    with respect to the reduced state, shape (2, nx) (central differences of the kinematic outputs)."""
+    rows = np.zeros((2, model.nx))
+    idx = [kane.KIN["slip_vel_front_y"], kane.KIN["slip_vel_rear_y"]]
+    for j in range(model.nx):
+        kp, km = [], []
+        for sign, store in ((1, kp), (-1, km)):
+            x = xr0.copy()
+            x[j] += sign * h * max(1.0, abs(xr0[j]))
+            q, u, _ = model.unpack(x)
+            store.append(kane.evaluate_all(q, u, model.params).kin[idx].copy())
+        rows[:, j] = (kp[0] - km[0]) / (2 * h * max(1.0, abs(xr0[j])))
+    return rows
+
+
+def _shape_groups(model, vec, lam, params, slip_rows=None):
+    """Displacement-equivalent amplitudes per group (module docstring); with slip_rows (_slip_rows) also
+    the lateral slip of the wheel material points at the contacts over |lambda| and the wheelbase."""
+    wb = float(np.linalg.norm(params.points_ref["G"] - params.points_ref["D"]))
+    L = params.p[4]
+    d = {}
+    for i, r in enumerate(model.pos):
+        d[r] = vec[i]
+    for i, r in enumerate(model.spd):
+        if r not in model.pos:
+            d[r] = vec[model.n_pos + i] / max(abs(lam), LAMBDA_FLOOR)
+    a = lambda r, scale=1.0: abs(d.get(r, 0.0)) * scale
+    g = {
+        "roll": a(9), "steer": a(11), "yaw": a(10), "side": a(8, 1 / wb),
+        "stroke": a(1, 1 / wb) + a(2, L / wb), "tyre": a(3, 1 / wb) + a(4, 1 / wb),
+        "spin": a(5, params.front.radius_m / wb) + a(6, params.rear.radius_m / wb) + a(7, 1 / wb),
+    }
+    if slip_rows is not None:
+        sv = slip_rows @ vec
+        g["slip"] = (abs(sv[0]) + abs(sv[1])) / (max(abs(lam), LAMBDA_FLOOR) * wb)
+    return g, d
+
+
+def name_modes(model, lam, vecs, xr0):
+    """Names from shapes: returns {name: index into lam}."""
+    bp = model.params
+    q0, u0, _ = model.unpack(xr0)
+    VA = _frame_rows(q0, bp)
+    slip_rows = _slip_rows(model, xr0)
+    cands: dict[str, list[tuple[float, int]]] = {}
+    for k, l in enumerate(lam):
+        if l.imag < -1e-9:
+            continue
+        g, d = _shape_groups(model, vecs[:, k], l, bp, slip_rows)
+        lateral = g["roll"] + g["steer"] + g["yaw"] + g["side"]
+        inplane = g["stroke"] + g["tyre"] + g["spin"]
+        osc = abs(l.imag) > 1e-6 * max(1.0, abs(l))
+        name = None
+        if lateral >= inplane:
+            if g["slip"] > SLIP_DOMINANT * (g["roll"] + g["steer"] + g["yaw"]):
+                name = None                                    # tyre side-slip / relaxation mode
+            elif osc:
+                name = "wobble" if g["steer"] > WOBBLE_STEER_ROLL * g["roll"] else "weave"
+            else:
+                name = "capsize" if g["roll"] > g["steer"] else "castering"
+        else:
+            if g["spin"] > g["stroke"] + g["tyre"]:
+                name = None                                    # longitudinal slip mode
+            elif osc:
+                # sprung-frame motion: main-frame CoM height and pitch from the shape (first order)
+                dq = np.array([d.get(r, 0.0) for r in range(1, 12)], complex)
+                dz = abs(VA[0] @ dq)
+                dmu = abs(VA[1] @ dq) * 0.5 * float(np.linalg.norm(bp.points_ref["G"] - bp.points_ref["D"]))
+                stroke = abs(d.get(1, 0.0)) + bp.p[4] * abs(d.get(2, 0.0))
+                name = "wheel_hop" if stroke > dz + dmu else "suspension"
+        if name:
+            cands.setdefault(name, []).append((abs(l), k))
+    named = {}
+    for name, lst in cands.items():
+        lst.sort()
+        named[name] = lst[0][1]
+        for j, (_, k) in enumerate(lst[1:], start=2):
+            named[f"{name}_{j}"] = k
+    return named
+
+
+def _frame_rows(q0, bp, h=1e-7):
+    """Rows d(height of A's CoM)/dq and d(mu)/dq at q0 (central differences), shape (2, 11)."""
+    rows = np.zeros((2, 11))
+    iz, imu = kane.KIN["height_A_m"], kane.KIN["mu_rad"]
+    for r in range(11):
+        qp, qm = q0.copy(), q0.copy()
+        qp[r] += h
+        qm[r] -= h
+        kp = kane.evaluate_all(qp, np.zeros(11), bp).kin
+        km = kane.evaluate_all(qm, np.zeros(11), bp).kin
+        rows[0, r] = (kp[iz] - km[iz]) / (2 * h)
+        rows[1, r] = (kp[imu] - km[imu]) / (2 * h)
+    return rows
+
+
+def modes(params, law, speed_mps: float, roll_rad: float = 0.0, locked=None):
+    """Steady state, Jacobian, eigenvalues, named modes at one operating point."""
+    model = ReducedModel(params, law, locked)
+    xr0, extra, info = steady_state(model, speed_mps, roll_rad)
+    A = jacobian(model, xr0, extra)
+    lam, vecs = linalg.eig(A)
+    order = np.argsort(-lam.real)
+    lam, vecs = lam[order], vecs[:, order]
+    named = name_modes(model, lam, vecs, xr0)
+    return {"speed_mps": speed_mps, "roll_rad": roll_rad, "A": A, "eigenvalues": lam, "vectors": vecs,
+            "named": named, "state_names": model.names, "steady": info, "x0": xr0}
+
+
+def frequency_damping(lam: complex) -> tuple[float, float]:
+    """(natural frequency Hz, damping ratio) of an eigenvalue."""
+    wn = abs(lam)
+    return wn / (2 * math.pi), (-lam.real / wn if wn > 0 else 0.0)
+
+
+def named_eigenvalue(res: dict, name: str) -> complex | None:
+    k = res["named"].get(name)
+    return None if k is None else complex(res["eigenvalues"][k])
+
+
+def critical_speed(params, law, mode: str, lo: float, hi: float, roll_rad: float = 0.0,
+                   locked=None, tol=1e-9) -> float:
+    """Speed in [lo, hi] where the real part of the named mode crosses zero (weave / capsize speed)."""
+    from scipy.optimize import brentq
+
+    def re(v):
+        lam = named_eigenvalue(modes(params, law, v, roll_rad, locked), mode)
+        if lam is None:
+            raise ValueError(f"mode {mode!r} not found at {v} m/s")
+        return lam.real
+
+    return float(brentq(re, lo, hi, xtol=tol))

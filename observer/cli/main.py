@@ -14,6 +14,7 @@ import sys
 COMMAND_MODULES: tuple[str, ...] = (
     "observer.bench",
     "observer.cli.tyre_commands",  # tyre eval, tyre plot (observer/tyre)
+    "observer.cli.analyze",
     "observer.cli.io_commands",   # replay, decode, run, dbc, mcap-to-csv (observer/io)
 )
 

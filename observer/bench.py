@@ -14,6 +14,7 @@ from typing import Callable
 # Add a line here when a subsystem brings a benchmark.
 BENCH_MODULES: tuple[str, ...] = (
     "observer.tyre.bench",       # tyre_eval_us (scalar, both tyres), tyre_eval_vec_us_per_point
+    "observer.estimator.bench",  # wheel-speed KF numba vs filterpy, TC/ABS, gyro correction, rider CoM
 )
 
 

@@ -33,11 +33,12 @@ Two implementations over the same maths:
 - ``FilterpyWheelSpeedKF``: filterpy.kalman.KalmanFilter (dim_x 2, dim_z 1, sequential updates).
 - ``WheelSpeedKF``: scalar numba code, one @njit call per step, no allocation.
 They agree to 1e-9 (tests/observer/test_wheel_speed_kf.py). The 800 Hz runtime uses the numba one:
-filterpy spends ~50-100 us per step in Python and small-array numpy overhead (predict + 2 updates,
+filterpy spends its time in Python and small-array numpy overhead (predict + 2 updates,
 deepcopy of z, matrix inverse through np.linalg), several times the ~20 us budget of the whole
-observer step; the numba step is ~1 us (measured by ``motobs bench``: wheel_kf_numba_step_us,
-wheel_kf_filterpy_step_us). filterpy stays as the reference implementation the numba one is tested
-against.
+observer step. Measured (``motobs bench --only estimator``, this machine, 2026-12-12): filterpy
+60 us/step; numba 0.64 us/step called from Python, 0.09 us/step inside a numba loop (the assembled
+step calls ``wheel_kf_step`` from its own @njit code). filterpy stays as the reference
+implementation the numba one is tested against.
 """
 from __future__ import annotations
 

@@ -2,33 +2,45 @@
 the force modules, the truth plant and the observer.
 
 Coordinates (Table 4.3), expressed in the project's ISO 8855 convention (x forward, y left, z up;
-see ARCHITECTURE.md). The thesis's own frames (1 forward, 2 up, 3 right) are used only inside the
-derivation in tools/ and observer/model/generated; this module states the boundary meaning.
+see ARCHITECTURE.md). Refined by the multibody owner (issue 4): the derivation (tools/gen_eom.py,
+observer/model/generated) is done directly in these ISO axes, so no conversion happens anywhere; the
+thesis frames of Table 4.4 map as 1 -> x, 2 -> z, 3 -> -y. Exact definitions:
 
-    q1  front suspension extension from fully compressed, m (positive = fork extended)
-    q2  swing-arm angle relative to the main frame, rad (positive = rear axle moves down, i.e. the
-        rear suspension extends)
-    q3  front tyre vertical deflection, m (positive = compressed)
-    q4  rear tyre vertical deflection, m (positive = compressed)
-    q5  front wheel rotation angle, rad (positive = rolling forward; spin about the axle's +y)
-    q6  rear wheel rotation angle, rad (positive = rolling forward)
-    q7  x position on the ground plane (frame N), m
-    q8  y position on the ground plane (frame N), m
-    q9  roll angle, rad (positive = leaning to the right, rotation about +x)
-    q10 yaw angle, rad (positive = counter-clockwise seen from above)
+    q1  front suspension extension, m: distance of the front axle below Q (its position at full
+        compression) along the fork slide (positive = fork extended)
+    q2  swing-arm angle relative to the main frame, rad: angle of the line pivot P -> rear axle below the
+        main frame's x axis (positive = rear axle below the pivot line; increasing q2 = axle moves down,
+        the rear suspension extends). The reference pose value follows from the bike file geometry.
+    q3  front tyre vertical deflection, m, along the road normal (positive = compressed)
+    q4  rear tyre vertical deflection, m, along the road normal (positive = compressed)
+    q5  front wheel rotation angle relative to the fork, rad (positive = rolling forward; about +y)
+    q6  rear wheel rotation angle relative to the swing-arm, rad (positive = rolling forward)
+        (relative to the carrier: what the wheel-speed sensors measure)
+    q7  x position of the rear tyre contact point T on the ground plane (frame N), m
+    q8  y position of T, m
+    q9  roll angle, rad (positive = leaning to the right, rotation about +x of the heading frame;
+        the rear-wheel plane's camber)
+    q10 yaw angle, rad (positive = counter-clockwise seen from above): heading of the rear wheel
     q11 steer angle, rad (positive = front wheel turned to the left, about the steering axis, up)
+
+Dependent coordinate: the main-frame pitch mu (4.8), positive lifting the front (nose up; note ISO
+pitch would be the opposite sign), fixed by the front contact point lying on the road.
 
 Generalised speeds u_r = dq_r/dt (4.10). The thesis's state vector interleaves them:
 x = [u1, q1, u2, q2, ..., u11, q11] (4.10, eq. for dx/dt = A x + B u_in + R w).
 
 Input vector u_in, 21 entries (Table 4.9). Meaning at the boundary:
 
+    Tyre forces and moments act on the wheel body at its material point at the contact (S front,
+    T rear); the contact frame is x = wheel heading in the road plane (axle x normal), y left in the
+    road plane, z = road normal.
     0  Ffwx   front tyre road force on the tyre, contact frame x (wheel heading in the road plane), N
     1  Ffwy   front tyre road force, contact frame y (left in the road plane), N
     2  Ffwz   front tyre road force, contact frame z (road normal, up): the tyre load, N
     3-5       the same for the rear tyre (Frwx, Frwy, Frwz)
     6  Flift  aerodynamic lift at the centre of pressure R, along the road normal (up positive), N
-    7  Fdrag  aerodynamic drag at R, magnitude opposing the heading (force = -Fdrag * x_heading), N
+    7  Fdrag  aerodynamic drag at R, magnitude opposing the heading (force = -Fdrag * x_heading, x_heading
+              = the yaw-heading axis (cos q10, sin q10, 0)), N
     8  Ffork  front suspension force along the fork slide, extending q1 positive (internal, C on F), N
     9-11      Tmfx, Tmfy, Tmfz: external torques on the main frame A, in A's ISO axes, N m
               (crankshaft inertial/gyroscopic reactions, chain reaction)

@@ -217,7 +217,7 @@ class Daemon:
         self._last_rx_wall = now
         if self._bus_silent:
             self._bus_silent = False
-            self._rlog("bus_silent", f"bus active again after {now - self._silent_since:.3f} s", logging.INFO)
+            log.info("bus active again after %.3f s of silence", now - self._silent_since)
         return [self._handle_sample(s, now) for s in self.assembler.push(msg)]
 
     def poll(self, now: float | None = None, bus_time: float | None = None) -> list[tuple[Sample, dict]]:
@@ -230,7 +230,8 @@ class Daemon:
             self._bus_silent = True
             self._silent_since = self._last_rx_wall
             self.stats.bus_silent_events += 1
-            self._rlog("bus_silent", f"no frame for more than {self.config.bus_silent_s * 1e3:.0f} ms")
+            log.warning("bus_silent: no frame for more than %.0f ms (fault_bus_silent set)",
+                        self.config.bus_silent_s * 1e3)
         if now >= self._next_status:
             self._send_status(now)
             # fixed schedule, no drift; skip missed slots after a stall

@@ -110,8 +110,8 @@ class FrameCodec:
         self._fmt = self._struct_format(message)
         self._struct = struct.Struct(self._fmt) if self._fmt else None
         self.np_dtype = self._numpy_dtype() if self._fmt else None
-        self._scale_t = tuple(self._scale)
-        self._offset_t = tuple(self._offset)
+        self._scale_t = tuple(float(x) for x in self._scale)
+        self._offset_t = tuple(float(x) for x in self._offset)
         self._sna_any = any(s.sna is not None for s in specs)
 
     # -- layout -----------------------------------------------------------------------------

@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import struct
 import time
 from pathlib import Path
 from typing import Iterable, Iterator
@@ -123,7 +124,7 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None) -> Iter
                 record = next(records)
             except StopIteration:
                 return
-            except (McapError, EOFError, ValueError, OSError, Exception):  # truncated tail of a killed file
+            except (McapError, struct.error, EOFError):  # truncated tail of a killed writer
                 return
             if isinstance(record, Channel):
                 channels[record.id] = record

@@ -1,0 +1,134 @@
+"""MCAP: JSON-schema topics, log time = sample time, readable after a clean stop, after SIGTERM and
+after SIGKILL of a process running replay + daemon."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+
+from observer.api import ESTIMATE_NAMES
+from observer.cli.main import main
+from observer.io.csvlog import write_log
+from observer.io.mcap_log import TOPICS, read_messages
+from observer.io.pipeline import run_pipeline
+from observer.io.synthetic import synthetic_log
+
+
+@pytest.fixture(scope="module")
+def clean_mcap(tmp_path_factory, log_csv):
+    path = tmp_path_factory.mktemp("mcap") / "run.mcap"
+    summary = run_pipeline(log_csv, path, speed=None)
+    return path, summary
+
+
+def test_clean_stop_is_indexed_and_complete(clean_mcap, log_data):
+    path, summary = clean_mcap
+    with open(path, "rb") as fh:
+        reader = make_reader(fh)
+        s = reader.get_summary()
+        assert s is not None and s.statistics is not None
+        topics = {ch.id: ch.topic for ch in s.channels.values()}
+        assert set(topics.values()) == set(TOPICS)
+        for ch in s.channels.values():
+            assert ch.message_encoding == "json"
+            schema = s.schemas[ch.schema_id]
+            assert schema.encoding == "jsonschema" and json.loads(schema.data)["type"] == "object"
+        counts = {topics[cid]: n for cid, n in s.statistics.channel_message_counts.items()}
+        n = log_data.n_rows
+        assert counts["/logger/raw"] == counts["/observer/estimate"] == counts["/observer/tc_abs"] == n
+        assert counts["/observer/status"] >= 1
+        raw = [(m.log_time, json.loads(m.data)) for _, _, m in reader.iter_messages(topics=["/logger/raw"])]
+    t = np.array([r["t_s"] for _, r in raw])
+    np.testing.assert_allclose(t, log_data.t_s, atol=5e-6)
+    assert all(lt == round(r["t_s"] * 1e9) for lt, r in raw)         # log time = sample time
+    fork = np.array([r["fork_mm"] for _, r in raw])
+    assert np.max(np.abs(fork - log_data["fork_mm"])) <= 150 / 65535
+
+
+def test_estimate_topic_and_null_for_nan(clean_mcap):
+    path, _ = clean_mcap
+    est = [p for _, _, p in read_messages(path, ["/observer/estimate"])]
+    assert set(ESTIMATE_NAMES) <= set(est[0])
+    assert est[-1]["fx_front_n"] is None                 # NaN is JSON null, not invalid 'NaN'
+    assert 10.0 < est[-1]["speed_mps"] < 35.0
+    status = [p for _, _, p in read_messages(path, ["/observer/status"])]
+    assert {"alive_counter", "faults", "fault_bus_silent", "frames_in"} <= set(status[0])
+
+
+def test_mcap_to_csv(clean_mcap, tmp_path, log_data):
+    path, _ = clean_mcap
+    out = tmp_path / "est.csv"
+    assert main(["mcap-to-csv", str(path), "--topic", "/observer/estimate", "--out", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[0].startswith("t_s,tick,step_us,speed_mps")
+    assert len(lines) == log_data.n_rows + 1
+    assert main(["mcap-to-csv", str(path), "--topic", "/nope", "--out", str(out)]) == 1
+
+
+def _start_daemon(tmp_path, seconds=30.0):
+    log = tmp_path / "long.csv"
+    write_log(log, synthetic_log(seconds, seed=5))
+    mcap = tmp_path / "live.mcap"
+    cmd = [sys.executable, "-m", "observer.cli.main", "run", "--interface", "virtual", "--channel", "kill-test",
+           "--replay", str(log), "--mcap", str(mcap), "--speed", "1"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return proc, mcap
+
+
+def _wait_for_chunks(proc, mcap, min_raw=800, timeout=60.0):
+    """Wait until the running daemon has flushed at least min_raw samples into completed chunks."""
+    t_end = time.monotonic() + timeout
+    while time.monotonic() < t_end:
+        assert proc.poll() is None, proc.stderr.read()
+        if mcap.exists() and mcap.stat().st_size > 1000:
+            n = sum(1 for _ in read_messages(mcap, ["/logger/raw"]))
+            if n >= min_raw:
+                return n
+        time.sleep(0.2)
+    raise AssertionError("daemon did not write MCAP chunks in time")
+
+
+def test_sigterm_flushes_and_closes(tmp_path):
+    proc, mcap = _start_daemon(tmp_path)
+    try:
+        _wait_for_chunks(proc, mcap)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=30)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == 0, err
+    with open(mcap, "rb") as fh:
+        s = make_reader(fh).get_summary()          # summary + footer: a cleanly closed file
+    assert s is not None and s.statistics.message_count > 0
+    summary = json.loads(out)
+    assert summary["samples"] > 0 and summary["samples"] < 30 * 800
+
+
+def test_sigkill_leaves_readable_chunks(tmp_path):
+    proc, mcap = _start_daemon(tmp_path)
+    try:
+        n_before = _wait_for_chunks(proc, mcap, min_raw=1600)
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait(timeout=10)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+    assert proc.returncode == -signal.SIGKILL
+    msgs = list(read_messages(mcap))
+    raw = [p for topic, _, p in msgs if topic == "/logger/raw"]
+    est = [p for topic, _, p in msgs if topic == "/observer/estimate"]
+    assert len(raw) >= n_before and len(est) >= n_before - 1
+    ticks = [p["tick"] for p in raw]
+    assert ticks == list(range(len(ticks)))               # every completed chunk, in order, no holes
+    with open(mcap, "rb") as fh:               # no footer: the indexed (seeking) reader cannot read it
+        with pytest.raises(McapError):
+            make_reader(fh).get_summary()

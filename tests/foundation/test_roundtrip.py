@@ -1,0 +1,99 @@
+"""CSV -> logger frames -> decoded samples equals the CSV within one quantisation step, on every
+channel: through a candump -L log (motobs replay --write-log / motobs decode) and through the
+python-can virtual bus into the daemon (replay and daemon in one process)."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from observer.api import ESTIMATE_NAMES, Sample
+from observer.baseline import KinematicObserver
+from observer.cli.main import main
+from observer.io.csvlog import read_log
+from observer.io.pipeline import run_pipeline
+from observer.io.replay import encode_log, replay_to_bus
+
+
+def _assert_within_one_step(decoded: np.ndarray, log_data, layout):
+    expect = log_data.matrix()
+    assert decoded.shape == expect.shape
+    err = np.abs(decoded - expect)
+    worst = np.max(err / layout.quantum, axis=0)
+    bad = {n: w for n, w in zip(layout.channels.names, worst) if not w <= 1.0}
+    assert not bad, f"channels off by more than one quantisation step: {bad}"
+
+
+def test_candump_round_trip_cli(tmp_path, log_csv, log_data, layout, capsys):
+    frames = tmp_path / "frames.log"
+    out = tmp_path / "decoded.csv"
+    assert main(["replay", str(log_csv), "--write-log", str(frames)]) == 0
+    first = frames.read_text().splitlines()[0]
+    assert first.startswith("(12.500000) can0 100#") and first.count(" ") == 2   # candump -L
+    assert main(["decode", str(frames), "--out", str(out)]) == 0
+    dec = read_log(out)
+    np.testing.assert_allclose(dec.t_s, log_data.t_s, atol=5e-6)
+    _assert_within_one_step(dec.matrix(), log_data, layout)
+    assert np.all(dec["sample_flags"] == 0)
+
+
+class RecordingCore:
+    """Records every sample; returns the kinematic baseline's estimates."""
+
+    def __init__(self):
+        self.inner = KinematicObserver.from_config()
+        self.samples: list[Sample] = []
+
+    def reset(self):
+        self.inner.reset()
+        self.samples.clear()
+
+    def step(self, sample):
+        self.samples.append(sample)
+        return self.inner.step(sample)
+
+
+def test_virtual_bus_round_trip_into_daemon(log_csv, log_data, layout):
+    core = RecordingCore()
+    summary = run_pipeline(log_csv, None, core, speed=None)
+    assert summary["samples"] == log_data.n_rows == len(core.samples)
+    assert summary["frames_in"] == summary["frames_sent"]
+    assert summary["decode_errors"] == summary["unknown_id"] == summary["wrong_dlc"] == 0
+    assert summary["flagged_samples"] == 0 and summary["missing_frames"] == 0
+    assert summary["frames_out"] > 0 and summary["frames_out_seen"] == summary["frames_out"]
+    np.testing.assert_allclose([s.t_s for s in core.samples], log_data.t_s, atol=5e-6)
+    _assert_within_one_step(np.array([s.values for s in core.samples]), log_data, layout)
+
+
+def test_paced_replay_follows_log_time(log_csv, layout):
+    """Paced at speed 4, the burst of tick i never leaves before t_0 + (t_i - t_0) / 4."""
+    import can
+    import time
+    log = read_log(log_csv)
+    plan = encode_log(log, layout)
+    sent_at = []
+
+    def on_tick(i):
+        sent_at.append(time.perf_counter())
+
+    bus = can.Bus(interface="virtual", channel="paced-test", preserve_timestamps=True)
+    try:
+        t0 = time.perf_counter()
+        st = replay_to_bus(plan, bus, speed=4.0, on_tick=on_tick)
+    finally:
+        bus.shutdown()
+    rel = np.array(sent_at) - t0
+    sched = (log.t_s - log.t_s[0]) / 4.0
+    assert st.ticks_sent == log.n_rows
+    assert np.all(rel >= sched - 1e-4)            # never early
+    assert st.wall_s >= sched[-1]
+
+
+def test_replay_cli_errors(tmp_path, capsys):
+    bad = tmp_path / "bad.csv"
+    bad.write_text("t_s,rpm\n0,1\n")
+    assert main(["replay", str(bad), "--write-log", str(tmp_path / "x.log")]) == 1
+    assert "missing column" in capsys.readouterr().err
+    assert main(["decode", str(tmp_path / "none.log"), "--out", str(tmp_path / "o.csv")]) == 1
+    assert "not found" in capsys.readouterr().err

@@ -16,6 +16,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "observer.cli.tyre_commands",  # tyre eval, tyre plot (observer/tyre)
     "observer.cli.analyze",
     "observer.cli.io_commands",   # replay, decode, run, dbc, mcap-to-csv (observer/io)
+    "firmware_sim.cli",           # simulate (firmware_sim)
 )
 
 

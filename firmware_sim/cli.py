@@ -1,0 +1,77 @@
+"""``motobs simulate``: the truth plant ridden round a track, seen through the logger's sensors.
+
+    motobs simulate --list-effects
+    motobs simulate --scenario lap --track nutts_like --laps 3 --effect gyro_bias:axis=z,radps=0.01 \
+                    --seed 1 --out run.csv
+
+The effect strings and the track are validated before anything runs. The truth plant (the 11-DOF
+multibody model with every force module, issues 4 and 5) is not available yet; until it is,
+``simulate`` without ``--list-effects`` reports that and exits with status 3 rather than inventing data.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from firmware_sim.effects import EffectError, list_effects, parse_effects
+
+SCENARIOS = ("lap", "coastdown_freewheel", "coastdown_4th", "steady_turn", "roll_step", "straight")
+EXIT_PLANT_UNAVAILABLE = 3
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="simulate the bike on a track and write measured/truth logs",
+                       description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--list-effects", action="store_true", help="print the effect catalogue and exit")
+    p.add_argument("--scenario", choices=SCENARIOS, default="lap")
+    p.add_argument("--track", default="nutts_like", help="configs/tracks/NAME.yaml or a path")
+    p.add_argument("--laps", type=int, default=1)
+    p.add_argument("--effect", action="append", default=[], metavar="NAME[:key=value,...]")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", metavar="PATH.csv")
+    p.add_argument("--live", action="store_true", help="run paced in real time and send logger frames on CAN")
+    p.add_argument("--interface", default="virtual")
+    p.add_argument("--channel", default="vcan0")
+    p.set_defaults(func=run)
+
+
+def _plant_available() -> bool:
+    try:
+        importlib.import_module("firmware_sim.plant")
+    except ImportError:
+        return False
+    return True
+
+
+def run(args) -> int:
+    if args.list_effects:
+        sys.stdout.write(list_effects())
+        return 0
+    try:
+        effects = parse_effects(args.effect)
+    except EffectError as exc:
+        print(f"motobs simulate: {exc}", file=sys.stderr)
+        return 2
+    from firmware_sim.effects import apply_to_track
+    from firmware_sim.track import TrackClosureError, load_track
+    from observer.config import ConfigError
+    try:
+        track = apply_to_track(load_track(args.track), effects)
+    except (ConfigError, TrackClosureError, EffectError) as exc:
+        print(f"motobs simulate: {exc}", file=sys.stderr)
+        return 2
+    if args.laps < 1:
+        print("motobs simulate: --laps must be >= 1", file=sys.stderr)
+        return 2
+    if not args.out:
+        print("motobs simulate: --out PATH.csv is required", file=sys.stderr)
+        return 2
+    if not _plant_available():
+        print("motobs simulate: the truth plant (firmware_sim.plant: the 11-DOF model with its force modules, "
+              "issues 4-5) is not available yet, so no data can be simulated. Track, rider plan, sensor "
+              f"models and effects are ready ({track.summary()}; effects: "
+              f"{', '.join(e.to_string() for e in effects) or 'none'}).", file=sys.stderr)
+        return EXIT_PLANT_UNAVAILABLE
+    plant = importlib.import_module("firmware_sim.plant")
+    return int(plant.simulate_cli(args, track, effects) or 0)

@@ -18,20 +18,23 @@ State x = [u1, q1, ..., u11, q11] (observer/model/layout.py), so y = C x with
     C[0, x_q(1)] = 1,  C[1, x_q(2)] = 1,  C[5, x_u(5)] = 1,  C[6, x_u(6)] = 1,  C[7, x_q(9)] = 1,
     C[2 + i, x_u(r)] = (partial angular velocity of frame A with respect to u_r) . axis_i
 
-The gyro rows depend on the kinematics (roll, pitch). Frame A's orientation is yaw psi (q10) about
-the ground z, roll phi (q9) about the rolled x, then the dependent pitch mu (4.8; mu > 0 nose down,
-about +y). Its angular velocity in A's axes (the same at every point of A, so also at the IMU):
+The gyro rows depend on the kinematics (roll, pitch). Frame A's orientation (layout.py): yaw psi
+(q10, heading of the rear wheel) about the ground z, roll phi (q9, camber of the rear-wheel plane)
+about the heading x, then the dependent main-frame pitch mu (4.8) about the rear-wheel plane's y,
+mu > 0 lifting the front (nose up, the layout's sign; ISO pitch would be -mu). A's angular velocity
+in A's axes (the same at every point of A, so also at the IMU, whose axes are A's):
 
-    wx = cos(mu) u9 - sin(mu) cos(phi) u10
-    wy = sin(phi) u10 + dmu/dt,           dmu/dt = sum_r (dmu/dq_r) u_r
-    wz = sin(mu) u9 + cos(mu) cos(phi) u10
+    wx = cos(mu) u9 + sin(mu) cos(phi) u10
+    wy = sin(phi) u10 - dmu/dt,           dmu/dt = sum_r (dmu/dq_r) u_r
+    wz = -sin(mu) u9 + cos(mu) cos(phi) u10
 
-This is Table 4.10's structure: its F9 c14 / -F9 s14 are the roll-rate entries (thesis pitch
-q14 = -mu, transverse axis to the right), G10 s14 / G10 c14 the yaw entries with G10 = cos(phi),
-H10 = sin(phi) and H1-H4, H11 the pitch gradients dmu/dq (pitch is fixed by q1-q4 and the steer
-through the front contact). The thesis's G3, G4, G11 (heading of A changing with tyre deflection and
-steer) are model-specific partials: pass them via ``extra_partials`` or give the model's full
-partial angular velocities to ``c_matrix`` directly.
+This is Table 4.10's structure with the thesis pitch q14 = mu: F9 c14 / -F9 s14 are the roll-rate
+entries (F9 = 1), G10 s14 / G10 c14 the yaw entries with G10 = cos(phi), and the transverse row
+(thesis w3 about the right axis, = -wy) holds H10 = -sin(phi) and the pitch gradients H1-H4, H11
+(pitch is fixed by q1-q4 and the steer through the front contact; pass dmu/dq9 too if the model's
+contact migration makes it non-zero). The thesis's G3, G4, G11 have no counterpart in the
+project's frame definitions (A's heading is the rear wheel's); ``extra_partials`` or ``c_matrix``
+with the model's own partial angular velocities take anything the model adds.
 
 Sensor conversions at the boundary: ``fork_extension_from_stroke``, ``swingarm_angle_from_stroke``.
 """
@@ -62,16 +65,17 @@ TABLE_4_10_COLUMNS_1BASED: tuple[int, ...] = (1, 2, 3, 4, 5, 7, 9, 11, 17, 18, 1
 def partial_omega_frame_a(roll_rad: float, pitch_rad: float, dpitch_dq: np.ndarray) -> np.ndarray:
     """(3, 11) partial angular velocities of frame A, A's ISO axes (rows x, y, z; column r-1 = u_r).
 
-    dpitch_dq (11,): gradient of the frame pitch mu with respect to q1..q11 (rad per unit of q_r).
+    pitch_rad: main-frame pitch mu, nose up positive (layout.py). dpitch_dq (11,): its gradient with
+    respect to q1..q11 (rad per unit of q_r), e.g. by finite differences of the model's pitch solver.
     """
     W = np.zeros((3, 11))
     cm, sm = np.cos(pitch_rad), np.sin(pitch_rad)
     cp, sp = np.cos(roll_rad), np.sin(roll_rad)
     for r in range(11):
-        W[1, r] = dpitch_dq[r]
+        W[1, r] = -dpitch_dq[r]
     W[0, 8] += cm                 # u9 (roll rate)
-    W[2, 8] += sm
-    W[0, 9] += -sm * cp           # u10 (yaw rate)
+    W[2, 8] += -sm
+    W[0, 9] += sm * cp            # u10 (yaw rate)
     W[1, 9] += sp
     W[2, 9] += cm * cp
     return W
@@ -80,13 +84,13 @@ def partial_omega_frame_a(roll_rad: float, pitch_rad: float, dpitch_dq: np.ndarr
 @njit(cache=True)
 def frame_rates_at_imu(roll_rad: float, pitch_rad: float, roll_rate: float, yaw_rate: float,
                        pitch_rate: float) -> np.ndarray:
-    """(wx, wy, wz) of frame A, rad/s, from Euler rates (the same relations as above)."""
+    """(wx, wy, wz) of frame A, rad/s, from Euler rates (pitch nose-up positive, as layout.py)."""
     cm, sm = np.cos(pitch_rad), np.sin(pitch_rad)
     cp, sp = np.cos(roll_rad), np.sin(roll_rad)
     out = np.empty(3)
-    out[0] = cm * roll_rate - sm * cp * yaw_rate
-    out[1] = sp * yaw_rate + pitch_rate
-    out[2] = sm * roll_rate + cm * cp * yaw_rate
+    out[0] = cm * roll_rate + sm * cp * yaw_rate
+    out[1] = sp * yaw_rate - pitch_rate
+    out[2] = -sm * roll_rate + cm * cp * yaw_rate
     return out
 
 

@@ -51,6 +51,13 @@ def rider_offset_eq_4_11(ay_mps2, az_mps2, tyre_offset_y_m, com_height_z_m, tota
 
 
 @njit(cache=True)
+def rider_offset_scalar(ay_mps2: float, az_mps2: float, tyre_offset_y_m: float, com_height_z_m: float,
+                        mass_ratio_mm_over_ma: float) -> float:
+    """Eq. 4.11 for the 800 Hz loop: (M_M/M_A)(T_y + Z a_y/a_z), m."""
+    return mass_ratio_mm_over_ma * (tyre_offset_y_m + com_height_z_m * ay_mps2 / az_mps2)
+
+
+@njit(cache=True)
 def surrogate_accelerations(roll_rad: float, speed_mps: float, yaw_rate_radps: float,
                             k_y_mps2_per_rad: float, gravity_mps2: float):
     """(a'_y, a'_z) of 4.6 in ISO: a'_y = -k_y q9; a'_z = sqrt((g/cos(atan(v w/g)))^2 - a'_y^2)."""

@@ -6,7 +6,8 @@ map are never exactly right (4.12). The thesis corrects it with a Kalman filter 
     s_k = R + C_k P_k C_k^T,   K_k = A_k P_k C_k^T s_k^-1,
     x_{k+1} = A_k x_k + B_k u_k + K_k (y_k - C_k x_k),   P_{k+1} = A_k P_k A_k^T + Q - K_k C_k P_k A_k^T.
 
-Here the filter is the longitudinal part of that observer, with two states
+(the one-step predictor form; implemented below in the equivalent predict/update form, which is
+what filterpy provides). Here the filter is the longitudinal part of that observer, with two states
 
     x = [v, b]     v  road speed, m/s (the reference speed the model's axle speeds are scaled from)
                    b  acceleration bias, m/s^2 (what the model's longitudinal force balance gets wrong)

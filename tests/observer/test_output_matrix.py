@@ -20,9 +20,9 @@ def rot(axis, a):
 
 
 def frame_a(q, mu0, dmu):
-    """Orientation of A: yaw q10 about ground z, roll q9 about x, pitch mu(q) about y."""
+    """Orientation of A: yaw q10 about ground z, roll q9 about x, pitch mu(q) nose up (about -y)."""
     mu = mu0 + dmu @ q
-    return rot("z", q[9]) @ rot("x", q[8]) @ rot("y", mu)
+    return rot("z", q[9]) @ rot("x", q[8]) @ rot("y", -mu)
 
 
 def test_sparsity_is_table_4_10():

@@ -29,6 +29,14 @@ from numba import njit
 from scipy.stats import chi2
 
 
+#: The observer's innovation channels and their dof: the C rows (output_matrix.MEASUREMENT_NAMES)
+#: plus the joint two-wheel innovation of the wheel-speed KF.
+OBSERVER_CHANNELS: dict[str, int] = {
+    "fork": 1, "swingarm": 1, "wx": 1, "wz": 1, "wy": 1,
+    "wheel_front": 1, "wheel_rear": 1, "wheels": 2, "roll": 1,
+}
+
+
 def nis_sample_bounds(dof: int, alpha: float = 0.05) -> tuple[float, float]:
     """Two-sided (1 - alpha) bounds on one NIS sample of a dof-dimensional channel."""
     return float(chi2.ppf(alpha / 2, dof)), float(chi2.ppf(1 - alpha / 2, dof))

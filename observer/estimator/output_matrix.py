@@ -180,3 +180,24 @@ def measurement_vector(fork_extension_m: float, swingarm_rad: float, wx_radps: f
     """y (8,) in C's row order (gyros in ISO; roll NaN when no roll reference is available)."""
     return np.array([fork_extension_m, swingarm_rad, wx_radps, wz_radps, wy_radps,
                      wheel_front_radps, wheel_rear_radps, roll_rad])
+
+
+@dataclass(frozen=True)
+class MeasurementNoise:
+    """Standard deviations of the C rows other than the wheel speeds (configs/observer.yaml,
+    ``measurement``); the wheel rows take the KF's sigma over the rolling radius."""
+    sigma_fork_m: float
+    sigma_swingarm_rad: float
+    sigma_gyro_radps: float
+    sigma_roll_rad: float
+
+    @classmethod
+    def from_config(cls, node: ConfigNode) -> "MeasurementNoise":
+        return cls(node.number("sigma_fork_m", gt=0), node.number("sigma_swingarm_rad", gt=0),
+                   node.number("sigma_gyro_radps", gt=0), node.number("sigma_roll_rad", gt=0))
+
+    def row_sigmas(self, sigma_wheel_front_radps: float, sigma_wheel_rear_radps: float) -> np.ndarray:
+        """(8,) in C's row order."""
+        g = self.sigma_gyro_radps
+        return np.array([self.sigma_fork_m, self.sigma_swingarm_rad, g, g, g,
+                         sigma_wheel_front_radps, sigma_wheel_rear_radps, self.sigma_roll_rad])

@@ -104,3 +104,10 @@ def test_rear_stroke_geometry_to_swingarm_angle():
 def test_fork_stroke_to_extension():
     assert fork_extension_from_stroke(0.0, 0.12) == pytest.approx(0.12)
     assert np.allclose(fork_extension_from_stroke([50.0, 120.0], 0.12), [0.07, 0.0])
+
+
+def test_measurement_noise_rows():
+    from observer.estimator.output_matrix import MeasurementNoise
+    m = MeasurementNoise.from_config(load_yaml(config_path("observer.yaml")).child("measurement"))
+    s = m.row_sigmas(0.3, 0.5)
+    assert s.shape == (8,) and s[ROW_U5] == 0.3 and s[ROW_U6] == 0.5 and s[ROW_WY] == m.sigma_gyro_radps

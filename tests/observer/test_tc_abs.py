@@ -118,3 +118,23 @@ def test_bad_config_names_key(tmp_path):
     p.write_text(open(config_path("tc_abs.yaml")).read().replace("slip_target: [0.12,", "slip_target: [0.12, 0.1,"))
     with pytest.raises(ConfigError, match="traction_control.slip_target"):
         CrashAvoidance.from_config(p)
+
+
+from hypothesis import given, settings, strategies as st
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(st.floats(-1.0, 1.0), min_size=1, max_size=40),
+       st.floats(-0.2, -0.01), st.floats(0.0, 1.0), st.floats(0.1, 10.0), st.floats(0.0, 0.9))
+def test_abs_factor_properties(slips, target, strict_frac, kabs, min_factor):
+    strict = target * (1 - strict_frac) if strict_frac < 1 else target * 0.01
+    strict = min(strict, -1e-6)
+    a = AntiLockBrake(target, strict, kabs, min_factor)
+    for s in slips:
+        f = a.step(s)
+        assert min_factor <= f <= 1.0
+        if s >= strict:                       # never modulates a wheel inside the strict target
+            assert f == 1.0 and not a.active
+    # monotone: more under-rotation never gives more brake torque
+    f = [abs_factor(s, target, kabs, min_factor) for s in sorted(slips)]
+    assert all(x <= y + 1e-15 for x, y in zip(f, f[1:]))

@@ -158,3 +158,43 @@ def test_config_error_names_key(tmp_path):
     p.write_text(text)
     with pytest.raises(ConfigError, match="wheel_speed_kf.sigma_rear_mps"):
         WheelSpeedKFParams.load(p)
+
+
+def test_equals_the_thesis_predictor_equations(params):
+    """The filter is the thesis's recursion (4.12), written in predict/update form:
+    s_k = R + C P C^T, K_k = A P C^T s_k^-1, x_{k+1} = A x_k + B u_k + K_k (y_k - C x_k),
+    P_{k+1} = A P A^T + Q - K_k C P A^T, with both wheels in one joint update (sequential scalar
+    updates in the implementation)."""
+    d = synthetic_run(seed=5, duration_s=3.0)
+    p = dataclasses.replace(params, gate_nis=1e12)     # no gating in the textbook recursion
+    n = len(d["t"])
+    xs, _, _ = run_numba(p, d, d["v"][0] + 1.0)
+    dt = p.dt_s
+    A = np.array([[1.0, dt], [0.0, 1.0]])
+    B = np.array([dt, 0.0])
+    Q = np.array([[p.q_accel_m2ps3 * dt + p.q_bias_m2ps5 * dt ** 3 / 3, p.q_bias_m2ps5 * dt ** 2 / 2],
+                  [p.q_bias_m2ps5 * dt ** 2 / 2, p.q_bias_m2ps5 * dt]])
+    from observer.estimator.wheel_speed_kf import measurement_variance
+    # the thesis state x_k is the prediction x_{k|k-1}; start it where the implementation's first
+    # predict lands
+    x = A @ np.array([d["v"][0] + 1.0, 0.0]) + B * d["a_model"][0]
+    P = A @ p.initial_covariance() @ A.T + Q
+    worst = 0.0
+    for k in range(n - 1):
+        kf_, kr_ = d["model_kappa_f"][k], d["model_kappa_r"][k]
+        a = d["a_model"][k]
+        C = np.array([[1 + kf_, 0.0], [1 + kr_, 0.0]])
+        R = np.diag([measurement_variance(x[0], kf_, a, p.sigma_front_mps, p.k_slip,
+                                          p.k_accel_front if a < 0 else 0.0, p.gravity_mps2),
+                     measurement_variance(x[0], kr_, a, p.sigma_rear_mps, p.k_slip, p.k_accel_rear,
+                                          p.gravity_mps2)])
+        y = np.array([d["w_f"][k] * R_F, d["w_r"][k] * R_R])
+        s = R + C @ P @ C.T
+        K = A @ P @ C.T @ np.linalg.inv(s)
+        # input of the step k -> k+1 is the model's acceleration at k+1 (implementation order)
+        x_next = A @ x + B * d["a_model"][k + 1] + K @ (y - C @ x)
+        P = A @ P @ A.T + Q - K @ C @ P @ A.T
+        # the implementation's filtered x_{k|k} maps to the thesis's x_{k+1} by one predict
+        worst = max(worst, abs((A @ xs[k] + B * d["a_model"][k + 1])[0] - x_next[0]))
+        x = x_next
+    assert worst < 1e-9, worst

@@ -15,6 +15,7 @@ from typing import Callable
 BENCH_MODULES: tuple[str, ...] = (
     "observer.tyre.bench",       # tyre_eval_us (scalar, both tyres), tyre_eval_vec_us_per_point
     "observer.estimator.bench",  # wheel-speed KF numba vs filterpy, TC/ABS, gyro correction, rider CoM
+    "observer.io.bench_io",      # frame codec, tick assembly, daemon per tick, realtime factor, latency p99
 )
 
 

@@ -182,13 +182,24 @@ class FrameCodec:
 
     # -- single frame -----------------------------------------------------------------------
     def encode(self, values: Sequence[float]) -> bytes:
-        """Physical values in signal order -> payload bytes (quantised, saturated)."""
-        raw, _ = self.quantise(np.asarray(values, dtype=np.float64))
+        """Physical values in signal order -> payload bytes (quantised, saturated; NaN -> SNA).
+
+        Scalar path (no numpy) because the daemon encodes a few frames every 1.25 ms.
+        """
+        raw = []
+        for v, spec in zip(values, self.signals):
+            if v != v:  # NaN
+                if spec.sna is None:
+                    raise ValueError(f"{self.name}.{spec.name}: NaN cannot be encoded (signal has no SNA value)")
+                raw.append(spec.sna)
+                continue
+            r = round((v - spec.offset) / spec.scale)
+            raw.append(spec.raw_lo if r < spec.raw_lo else spec.raw_hi if r > spec.raw_hi else r)
         return self.pack_raw(raw)
 
     def pack_raw(self, raw: Sequence[int]) -> bytes:
         if self._struct is not None:
-            return self._struct.pack(*(int(r) for r in raw))
+            return self._struct.pack(*raw)
         data = dict(zip(self.signal_names, (int(r) for r in raw)))
         return bytes(self.message.encode(data, scaling=False, strict=False))
 

@@ -62,3 +62,10 @@ def test_both_mx_forms_in_scalar_and_vector():
         pvec = params.to_vector()
         sc = np.array([tyre_scalar_mode(pvec, *pt, False, True)[2] for pt in zip(*inputs)])
         np.testing.assert_allclose(sc, vec, rtol=0, atol=1e-11 * np.max(np.abs(vec)))
+
+
+def test_index_constants_match_the_layout():
+    import observer.tyre.mf62_scalar as sc
+    from observer.tyre.params import IDX
+    consts = {k[2:]: v for k, v in vars(sc).items() if k.startswith("I_")}
+    assert consts == IDX

@@ -8,8 +8,9 @@ missing or late frame; their non-fresh channels hold the last received value.
 """
 from __future__ import annotations
 
+import re
 from pathlib import Path
-from typing import Iterable
+from typing import Iterable, Iterator
 
 import can
 import numpy as np
@@ -52,10 +53,46 @@ def decode_messages(messages: Iterable[can.Message], layout: LoggerLayout | None
     return cols, asm.counters, skip
 
 
+_CANDUMP = re.compile(r"^\((?P<ts>\d+(?:\.\d+)?)\)\s+(?P<chan>\S+)\s+(?P<id>[0-9A-Fa-f]{1,8})"
+                      r"#(?P<fd>#[0-9A-Fa-f])?(?P<data>R\d?|[0-9A-Fa-f]*)(?:\s+[RT])?\s*$")
+_CAN_ERR_FLAG = 0x20000000
+
+
+def read_candump(path: str | Path) -> Iterator[can.Message]:
+    """Frames of a candump -L log; a malformed line raises FrameLogError naming file and line."""
+    path = Path(path)
+    with open(path) as fh:
+        for lineno, line in enumerate(fh, 1):
+            if not line.strip():
+                continue
+            m = _CANDUMP.match(line)
+            if not m:
+                raise FrameLogError(f"{path}:{lineno}: not a candump -L line: {line.strip()[:60]!r}")
+            ident_text, data = m["id"], m["data"]
+            ident = int(ident_text, 16)
+            if data.startswith("R"):
+                yield can.Message(timestamp=float(m["ts"]), arbitration_id=ident, is_extended_id=len(ident_text) > 3,
+                                  is_remote_frame=True, channel=m["chan"])
+                continue
+            if len(data) % 2:
+                raise FrameLogError(f"{path}:{lineno}: odd number of hex digits in data {data!r}")
+            payload = bytes.fromhex(data)
+            if ident & _CAN_ERR_FLAG and len(ident_text) == 8:
+                yield can.Message(timestamp=float(m["ts"]), is_error_frame=True, data=payload, channel=m["chan"])
+                continue
+            if len(payload) > (64 if m["fd"] else 8):
+                raise FrameLogError(f"{path}:{lineno}: {len(payload)} data bytes")
+            yield can.Message(timestamp=float(m["ts"]), arbitration_id=ident, is_extended_id=len(ident_text) > 3,
+                              data=payload, dlc=len(payload), is_fd=bool(m["fd"]), channel=m["chan"])
+
+
 def read_frame_log(path: str | Path) -> Iterable[can.Message]:
+    """Frames of a log file: candump -L (.log) by our line-checked reader, others by can.LogReader."""
     path = Path(path)
     if not path.is_file():
         raise FrameLogError(f"{path}: frame log not found")
+    if path.suffix.lower() == ".log":
+        return read_candump(path)
     try:
         return can.LogReader(str(path))
     except ValueError as exc:

@@ -164,3 +164,31 @@ def test_default_config_loads():
     cfg = load_daemon_config()
     assert cfg.core == "kinematic" and cfg.bus_silent_s == 0.1 and cfg.status_period_s == 0.01
     assert len(FAULT_SIGNALS) == 10
+
+
+def test_channels_yaml_validation(tmp_path):
+    from observer.io.channels import load_channels
+    from observer.config import config_path
+    text = config_path("channels.yaml").read_text().replace("min: 0.0,    max: 100.0,   hold: false}", "min: 5.0, max: 1.0, hold: false}", 1)
+    p = tmp_path / "ch.yaml"
+    p.write_text(text)
+    with pytest.raises(ConfigError, match=r"ch.yaml: key 'channels\[1\].max': expected a number > min \(5.0\)"):
+        load_channels(p)
+
+
+def test_run_on_a_silent_bus_subprocess(tmp_path):
+    """`motobs run` with no traffic: stays up, sets fault_bus_silent, stops after --duration, MCAP readable."""
+    import json
+    import subprocess
+    import sys
+    from observer.io.mcap_log import read_messages
+    mcap = tmp_path / "silent.mcap"
+    proc = subprocess.run([sys.executable, "-m", "observer.cli.main", "run", "--interface", "virtual",
+                           "--channel", "silent-test", "--duration", "0.4", "--mcap", str(mcap)],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert "no frame for more than 100 ms" in proc.stderr
+    status = [p for _, _, p in read_messages(mcap, ["/observer/status"])]
+    assert len(status) >= 20
+    assert status[0]["fault_bus_silent"] == 0 and status[-1]["fault_bus_silent"] == 1
+    assert json.loads(proc.stdout)["bus_silent_events"] == 1

@@ -97,3 +97,42 @@ def test_replay_cli_errors(tmp_path, capsys):
     assert "missing column" in capsys.readouterr().err
     assert main(["decode", str(tmp_path / "none.log"), "--out", str(tmp_path / "o.csv")]) == 1
     assert "not found" in capsys.readouterr().err
+
+
+def test_decode_any_logreader_format(tmp_path, log_data, layout):
+    """An .asc log (Vector ASCII) through can.LogReader gives the same CSV."""
+    import can
+    from observer.io.decode import decode_file
+    from observer.io.replay import iter_messages
+    asc = tmp_path / "frames.asc"
+    writer = can.ASCWriter(str(asc))
+    for m in iter_messages(encode_log(log_data, layout)):
+        writer.on_message_received(m)
+    writer.stop()
+    out = tmp_path / "from_asc.csv"
+    s = decode_file(asc, out)
+    assert s["rows"] == log_data.n_rows and s["bad_frames"] == 0
+    _assert_within_one_step(read_log(out).matrix(), log_data, layout)
+
+
+def test_decode_malformed_candump_line_names_line(tmp_path, log_csv, capsys):
+    frames = tmp_path / "f.log"
+    assert main(["replay", str(log_csv), "--write-log", str(frames)]) == 0
+    lines = frames.read_text().splitlines()
+    lines[6] = "(12.5) can0 1X0#0011"
+    frames.write_text("\n".join(lines) + "\n")
+    assert main(["decode", str(frames), "--out", str(tmp_path / "o.csv")]) == 1
+    err = capsys.readouterr().err
+    assert f"{frames}:7: not a candump -L line" in err
+
+
+def test_decode_skips_leading_ticks_until_every_channel_is_seen(tmp_path, log_data, layout):
+    """A frame log cut from a running bus starts before the first GPS fix: those ticks are reported."""
+    from observer.io.decode import decode_messages
+    from observer.io.replay import iter_messages
+    msgs = list(iter_messages(encode_log(log_data, layout)))
+    tick_id = layout.tick.frame_id
+    starts = [i for i, m in enumerate(msgs) if m.arbitration_id == tick_id]
+    cols, counters, skipped = decode_messages(msgs[starts[1]:])    # tick 0 carried the slow frames
+    assert skipped > 0 and len(cols["t_s"]) == log_data.n_rows - 1 - skipped
+    assert not np.isnan(np.column_stack([cols[n] for n in layout.channels.names])).any()

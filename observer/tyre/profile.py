@@ -13,7 +13,8 @@ The contact point of the unloaded tyre at ISO-W camber gamma (conventions.py) is
 and the cross-section contour is z = f(y) = a1 y^6 + a2 y^4 + a3 y^2 + a4 (5.17). The thesis writes
 gamma = dz/dy at the contact point; the published y(gamma) fits tan(gamma) = dz/dy (within 1 deg up to
 60 deg, tests/tyre/test_profile.py), the exact tangency condition.
-The loaded radius is z(gamma) minus the tyre's vertical deflection (a model state). Coefficients
+With a vertical deflection d along the road normal (a model state) the loaded contact point is
+r_WP + d (0, sin gamma, cos gamma), i.e. (0, y + d sin gamma, -(z - d cos gamma)): ``loaded_contact``. Coefficients
 are in SI (m) and come from the .tir section [MC_PROFILE] (Tables 5.9, 5.10).
 
 ``TyreProfile.contact(gamma) -> (y_m, z_m)``, ``.contact_derivative(gamma) -> (dy/dg, dz/dg)``;
@@ -77,6 +78,14 @@ class TyreProfile:
         c1, c2, c3, c4 = self.c
         g2 = g * g
         return ((b1 * g2 + b2) * g2 + b3) * g, ((c1 * g2 + c2) * g2 + c3) * g2 + c4
+
+    def loaded_contact(self, gamma_rad, deflection_m):
+        """(y_m, z_m) of the loaded contact point: the unloaded one moved by the tyre's vertical
+        deflection (along the road normal, which is (0, sin g, cos g) in the wheel frame)."""
+        g = np.asarray(gamma_rad, dtype=np.float64)
+        y, z = self.contact(g)
+        d = np.asarray(deflection_m, dtype=np.float64)
+        return y + d * np.sin(g), z - d * np.cos(g)
 
     def contact_derivative(self, gamma_rad):
         """(dy/dgamma, dz/dgamma), m/rad: the contact point's migration rate, for velocities."""

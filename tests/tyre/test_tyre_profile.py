@@ -60,3 +60,12 @@ def test_derivative_and_scalar(prof):
 def test_missing_profile_is_clear():
     with pytest.raises(ConfigError, match="PROFILE_A1"):
         TyreProfile.from_params(load_tir(DATA / "MagicFormula62_Parameters.tir"))
+
+
+def test_loaded_contact_moves_along_the_road_normal():
+    g, d = math.radians(45), 0.01
+    y0, z0 = FRONT.contact(g)
+    y1, z1 = FRONT.loaded_contact(g, d)
+    # displacement in the wheel frame (y, -z) is d times the road normal (sin g, cos g)
+    assert (y1 - y0, -z1 + z0) == pytest.approx((d * math.sin(g), d * math.cos(g)))
+    assert FRONT.loaded_contact(0.0, d)[1] == pytest.approx(FRONT.contact(0.0)[1] - d)

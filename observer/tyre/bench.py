@@ -15,7 +15,7 @@ from observer.tyre.mf62_scalar import tyre_scalar
 from observer.tyre.params import load_tir
 
 
-@njit(cache=True)
+@njit(cache=False)   # calls tyre_scalar of another file: see relaxation.transient_tyre_step
 def _both_tyres(pf, pr, fz_f, fz_r, kappa_f, kappa_r, alpha_f, alpha_r, gamma, vx):
     f = tyre_scalar(pf, fz_f, kappa_f, alpha_f, gamma, vx, 0.0)
     r = tyre_scalar(pr, fz_r, kappa_r, alpha_r, gamma, vx, 0.0)

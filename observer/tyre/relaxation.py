@@ -43,7 +43,9 @@ def relax_step(state, target, speed_mps, sigma_m, dt_s):
     return target + (state - target) * decay
 
 
-@njit(cache=True)
+# cache=False: numba's disk cache would not notice a change of tyre_scalar in another file (a stale
+# cache); compiling this caller takes ~0.4 s and reuses tyre_scalar's own cache.
+@njit(cache=False)
 def transient_tyre_step(pvec, state, fz, kappa_ss, alpha_ss, gamma, vx, pressure, dt_s):
     """Forces at the lagged slips in ``state`` (float64[2]: kappa', alpha'), then advance ``state``.
 

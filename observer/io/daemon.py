@@ -177,6 +177,7 @@ class Daemon:
         self._last_rx_wall = self._started
         self._next_status = self._started
         self._last_sample_t: float | None = None
+        self._last_msg_ts: float | None = None
         self._last_sample_wall = self._started
         self._max_step_us = 0.0
         self._stopping = False
@@ -215,6 +216,7 @@ class Daemon:
         """Handle one received frame; returns (sample, estimates) for each sample it completed."""
         now = time.perf_counter() if now is None else now
         self._last_rx_wall = now
+        self._last_msg_ts = msg.timestamp
         if self._bus_silent:
             self._bus_silent = False
             log.info("bus active again after %.3f s of silence", now - self._silent_since)
@@ -369,7 +371,9 @@ class Daemon:
                             on_sample(s, e)
                     results = self.poll(now)
                 else:
-                    results = self.poll(now, bus_time=time.time())
+                    # bus time now = last frame's timestamp + local time since it (any timestamp clock)
+                    bus_now = None if self._last_msg_ts is None else self._last_msg_ts + (now - self._last_rx_wall)
+                    results = self.poll(now, bus_time=bus_now)
                 if on_sample:
                     for s, e in results:
                         on_sample(s, e)

@@ -192,3 +192,34 @@ def test_run_on_a_silent_bus_subprocess(tmp_path):
     assert len(status) >= 20
     assert status[0]["fault_bus_silent"] == 0 and status[-1]["fault_bus_silent"] == 1
     assert json.loads(proc.stdout)["bus_silent_events"] == 1
+
+
+def test_run_loop_closes_an_incomplete_tick_when_the_bus_goes_quiet(log_data, layout):
+    """Daemon.run on a virtual bus: the last tick lacks a fast frame; it is closed after idle_close_s."""
+    import threading
+    from observer.api import FLAG_MISSING_FRAME
+    from observer.io.replay import encode_log
+    plan = encode_log(log_data, layout)
+    tx = can.Bus(interface="virtual", channel="idle-test", preserve_timestamps=True)
+    rx = can.Bus(interface="virtual", channel="idle-test")
+    got = []
+    d = Daemon()
+    stop = threading.Event()
+    th = threading.Thread(target=d.run, args=(rx, stop), kwargs={"on_sample": lambda s, e: got.append(s)})
+    th.start()
+    try:
+        frames = [f for i in range(3) for f in plan.frames(i)][:-1]   # drop tick 2's last fast frame
+        t = time.time()
+        for k, (fid, data) in enumerate(frames):
+            tx.send(can.Message(timestamp=t + 1e-4 * k, arbitration_id=fid, is_extended_id=False, data=data))
+        deadline = time.monotonic() + 5.0
+        while len(got) < 3 and time.monotonic() < deadline:
+            time.sleep(0.01)
+    finally:
+        stop.set()
+        th.join(5)
+        d.close()
+        tx.shutdown()
+        rx.shutdown()
+    assert [s.tick for s in got] == [0, 1, 2]
+    assert got[0].flags == got[1].flags == 0 and got[2].flags & FLAG_MISSING_FRAME

@@ -11,10 +11,11 @@ import itertools
 import threading
 import time
 from pathlib import Path
+from typing import Callable
 
 import can
 
-from observer.api import ObserverCore
+from observer.api import ObserverCore, Sample
 from observer.io.csvlog import read_log
 from observer.io.daemon import Daemon, DaemonConfig, load_daemon_config
 from observer.io.replay import encode_log, replay_to_bus
@@ -29,10 +30,13 @@ def virtual_bus(channel: str, *, sender: bool = False) -> can.BusABC:
 
 def run_pipeline(log_path: str | Path, mcap_path: str | Path | None = None, core: ObserverCore | None = None, *,
                  speed: float | None = None, config: DaemonConfig | None = None, channel: str | None = None,
-                 stop_event: threading.Event | None = None, drain_timeout_s: float = 10.0) -> dict:
+                 stop_event: threading.Event | None = None, drain_timeout_s: float = 10.0,
+                 on_sample: Callable[[Sample, dict], None] | None = None) -> dict:
     """Replay log_path into a Daemon (core: given, or the config's ``observer.core``); returns a summary.
 
-    speed=None replays as fast as possible; speed=1.0 in real time. Summary keys: ticks, frames_in,
+    speed=None replays as fast as possible; speed=1.0 in real time. on_sample(sample, estimates) is
+    called in the daemon thread for every sample (e.g. to collect estimates against truth). An
+    exception in the daemon thread is re-raised here. Summary keys: ticks, frames_in,
     frames_out, frames_out_seen, samples, decode_errors, unknown_id, wrong_dlc, out_of_range,
     missing_frames, late_frames, lost_ticks, flagged_samples, core_errors, realtime_factor,
     latency_p50_ms, latency_p99_ms, log_s, wall_s, saturated (channel -> clipped samples), mcap_messages.
@@ -56,7 +60,16 @@ def run_pipeline(log_path: str | Path, mcap_path: str | Path | None = None, core
         if i % 64 == 0:
             drain()
 
-    thread = threading.Thread(target=daemon.run, args=(rx, daemon_stop), name="motobs-daemon", daemon=True)
+    failure: list[BaseException] = []
+
+    def daemon_main() -> None:
+        try:
+            daemon.run(rx, daemon_stop, on_sample=on_sample)
+        except BaseException as exc:  # surfaced in the caller's thread below
+            failure.append(exc)
+            stop.set()
+
+    thread = threading.Thread(target=daemon_main, name="motobs-daemon", daemon=True)
     t_start = time.perf_counter()
     thread.start()
     try:
@@ -73,6 +86,8 @@ def run_pipeline(log_path: str | Path, mcap_path: str | Path | None = None, core
         drain()
         tx.shutdown()
         rx.shutdown()
+    if failure:
+        raise RuntimeError(f"daemon thread failed while replaying {log_path}") from failure[0]
     wall = t_done - t_start
     summary = daemon.summary()
     summary.update(ticks=plan.n_ticks, frames_sent=rstats.frames_sent, frames_out_seen=seen[0],

@@ -136,3 +136,15 @@ def test_decode_skips_leading_ticks_until_every_channel_is_seen(tmp_path, log_da
     cols, counters, skipped = decode_messages(msgs[starts[1]:])    # tick 0 carried the slow frames
     assert skipped > 0 and len(cols["t_s"]) == log_data.n_rows - 1 - skipped
     assert not np.isnan(np.column_stack([cols[n] for n in layout.channels.names])).any()
+
+
+def test_pipeline_on_sample_and_daemon_failure(log_csv, log_data):
+    got = []
+    s = run_pipeline(log_csv, None, speed=None, on_sample=lambda smp, est: got.append(est["speed_mps"]))
+    assert len(got) == s["samples"] == log_data.n_rows
+
+    def broken(smp, est):
+        raise KeyError("callback bug")
+    with pytest.raises(RuntimeError, match="daemon thread failed") as exc:
+        run_pipeline(log_csv, None, speed=None, on_sample=broken)
+    assert isinstance(exc.value.__cause__, KeyError)

@@ -121,7 +121,9 @@ CATALOGUE: dict[str, EffectSpec] = {s.name: s for s in (
                "in the accelerometers (z worst, then y, 4.6 Fig. 4.16) and gyros y, z (omega_2, omega_3, 4.11); "
                "plus the low-frequency error at high rpm that notch filters do not remove (z reads low, y high)",
                (Param("amp_mps2", "m/s^2", 8.0, "0.5-order line amplitude on z at rpm_ref", 0.0, 60.0),
-                Param("order1_ratio", "-", 0.6, "order-1 line amplitude / 0.5-order amplitude at rpm_ref", 0.0, 5.0),
+                Param("order1_ratio", "-", 0.3, "order-1 line amplitude / 0.5-order amplitude at rpm_ref", 0.0, 5.0),
+                Param("rpm_exponent", "-", 4.0, "source amplitude grows as (rpm/rpm_ref)^p (2 = pure unbalance; "
+                      "higher: the bad data was confined to high engine speed, 4.6)", 0.0, 8.0),
                 Param("y_ratio", "-", 0.6, "y-axis accelerometer amplitude / z amplitude", 0.0, 5.0),
                 Param("x_ratio", "-", 0.25, "x-axis accelerometer amplitude / z amplitude", 0.0, 5.0),
                 Param("gyro_radps", "rad/s", 0.15, "0.5-order line amplitude on gyros y and z at rpm_ref", 0.0, 3.0),
@@ -225,6 +227,7 @@ def list_effects() -> str:
 class VibrationParams:
     amp_mps2: float
     order1_ratio: float
+    rpm_exponent: float
     y_ratio: float
     x_ratio: float
     gyro_radps: float

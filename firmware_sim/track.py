@@ -403,9 +403,6 @@ def load_track(path: str | Path) -> Track:
             f"({x0:.3f}, {y0:.3f}) m, gap {gap:.3f} m (tolerance {tol_pos} m); total turning "
             f"{np.degrees(turn):.3f} deg, must be +-360 (error {head_err:.3f} deg, tolerance {tol_head} deg). "
             f"Adjust segment lengths/angles or mark two non-parallel straights 'length_m: auto'.")
-    if abs(segs[-1].k1_per_m - segs[0].k0_per_m) > 1e-9:
-        raise ConfigError(path, "segments", "curvature at the end equal to curvature at the start "
-                          "(the lap joins itself)", f"{segs[-1].k1_per_m:.6g} vs {segs[0].k0_per_m:.6g} 1/m")
     length = segs[-1].s0_m + segs[-1].length_m
 
     profiles: dict[str, tuple[np.ndarray, np.ndarray]] = {}

@@ -11,13 +11,14 @@ specific force at a reference point r_ref of the same rigid body (both in A axes
 centripetal term of its own, larger, lateral distance from the turn centre). Then, in order, per
 1600 Hz sample: mount misalignment (small rotation), engine vibration (effect imu_engine_vibration),
 gyro bias (effect gyro_bias), white noise (sigma = noise density * sqrt(f_s / 2)), saturation at the
-range, quantisation to the resolution; finally the 2-sample average to 800 Hz.
+quantisation to the resolution, saturation at the range; finally the 2-sample average to 800 Hz.
 
 Engine vibration (4.6; effect ``imu_engine_vibration``): lines at engine orders 0.5 and 1, phase-locked
-to the crank angle theta, amplitude (unbalance force ~ f^2) x (bracket transmissibility |H(f)|)
+to the crank angle theta, amplitude (source ~ f^p: p = 2 for a pure unbalance, larger by default since
+the thesis saw bad data only at high engine speed) x (bracket transmissibility |H(f)|)
 
     |H(f)| = 1 / sqrt((1 - (f/fn)^2)^2 + (2 zeta f/fn)^2)
-    a_line(t) = A_axis w_order (f/f_ref)^2 |H(f)| / |H(f_ref,0.5)| sin(order theta + phase)
+    a_line(t) = A_axis w_order (f_rot/f_ref)^p |H(order f_rot)| / |H(order f_ref)| sin(order theta + phase)
 
 normalised so the 0.5-order line on z has amplitude ``amp_mps2`` at ``rpm_ref`` (the half order
 dominates there because it sits on the bracket resonance, Fig. 4.18). The low-frequency error the notch
@@ -69,9 +70,9 @@ def engine_vibration(t_s, crank_rad, vib: VibrationParams):
     h1_ref = _transmissibility(f_ref, vib.bracket_hz, vib.bracket_zeta)
     for order, weight in ((0.5, 1.0), (1.0, vib.order1_ratio)):
         f = order * f_rot
-        # weight is the line's amplitude ratio at rpm_ref; the rpm dependence is (f/f_ref)^2 |H(f)|
+        # weight is the line's amplitude ratio at rpm_ref; the rpm dependence is (f/f_ref)^p |H(f)|
         h_at_ref = h_ref if order == 0.5 else h1_ref
-        a = weight * (f_rot / f_ref) ** 2 * _transmissibility(f, vib.bracket_hz, vib.bracket_zeta) / h_at_ref
+        a = weight * (f_rot / f_ref) ** vib.rpm_exponent * _transmissibility(f, vib.bracket_hz, vib.bracket_zeta) / h_at_ref
         if order == 0.5:
             level = a
         s = np.sin(order * theta[:, None] + phase_acc[None, :] + order)
@@ -121,12 +122,12 @@ class Imu:
         w = w + self.bias
         f = f + self.rng_acc.normal(0.0, self.acc_sigma, f.shape)
         w = w + self.rng_gyr.normal(0.0, self.gyr_sigma, w.shape)
-        f = np.clip(f, -self.acc_range, self.acc_range)
-        w = np.clip(w, -self.gyr_range, self.gyr_range)
         if self.acc_res > 0:
             f = np.round(f / self.acc_res) * self.acc_res
         if self.gyr_res > 0:
             w = np.round(w / self.gyr_res) * self.gyr_res
+        f = np.clip(f, -self.acc_range, self.acc_range)      # saturation at the range
+        w = np.clip(w, -self.gyr_range, self.gyr_range)
         n = (len(truth.t_s) // 2) * 2
         f = 0.5 * (f[0:n:2] + f[1:n:2])          # 1600 Hz -> 800 Hz moving average (6.6.4)
         w = 0.5 * (w[0:n:2] + w[1:n:2])

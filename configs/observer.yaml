@@ -38,6 +38,16 @@ wheel_speed_kf:
   # the filter coasts on the model meanwhile and the other wheel).
   max_reject_steps: 200
   gravity_mps2: 9.81
+  # Pulse wheel-speed sensors (6.6.5-6.6.6): the channel is the mean speed over the last pulse
+  # period, held until the next edge. Held (repeated) values are not new measurements; a new one
+  # is ~half a period old and is brought forward with the estimated acceleration.
+  pulse_sensor:
+    pulses_per_rev_front: 6      # six front disc bolts (6.6.5)
+    pulses_per_rev_rear: 4       # four rear disc bolts (6.6.6)
+    skip_held_samples: true
+    # Lag cap: at 0.05 s the front wheel turns at ~10 rad/s (3 m/s), the TC/ABS minimum speed;
+    # below it the pulse timing is too coarse for the correction to mean anything.
+    max_lag_s: 0.05
   initial_speed_sigma_mps: 2.0
   initial_bias_sigma_mps2: 1.0
 

@@ -26,12 +26,16 @@ def run_bench() -> dict[str, float]:
     z = 30 + rng.normal(0, 0.1, n)
     one, zero = np.ones(n), np.zeros(n)
     p, x0, P0 = params.packed(), np.array([30.0, 0.0]), params.initial_covariance()
-    run_wheel_kf(p, x0, P0, a, z, z, one, one, zero, zero)          # compile
-    batch_s = time_call(lambda: run_wheel_kf(p, x0, P0, a, z, z, one, one, zero, zero), min_time_s=0.3)
+    w = z / 0.3
+    r = np.full(n, 0.3)
+    run_wheel_kf(p, x0, P0, a, w, w, r, r, one, one, zero, zero)          # compile
+    batch_s = time_call(lambda: run_wheel_kf(p, x0, P0, a, w, w, r, r, one, one, zero, zero),
+                        min_time_s=0.3)
 
     x, P, rej, out = x0.copy(), P0.copy(), np.zeros(2, np.int64), np.zeros(N_OUT)
-    core_s = time_call(lambda: wheel_kf_step(x, P, rej, p, 0.5, 30.0, 30.1, 1.0, 1.0, 0.0, 0.01, out),
-                       min_time_s=0.3)
+    last = np.full(2, np.nan)
+    core_s = time_call(lambda: wheel_kf_step(x, P, rej, last, p, 0.5, 100.0, 96.0, 0.3, 0.312, 1.0,
+                                             1.0, 0.0, 0.01, out), min_time_s=0.3)
     nb = WheelSpeedKF(params, 30.0)
     wrap_s = time_call(lambda: nb.step(0.5, 100.0, 96.0, 0.3, 0.312), min_time_s=0.3)
     fp = FilterpyWheelSpeedKF(params, 30.0)

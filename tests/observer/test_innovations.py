@@ -37,15 +37,15 @@ def run(params, x0, a, z_f, z_r):
     n = len(a)
     one, zero = np.ones(n), np.zeros(n)
     _, _, outs = run_wheel_kf(params.packed(), x0, params.initial_covariance(), a, z_f, z_r,
-                              one, one, zero, zero)
+                              one, one, one, one, zero, zero)
     return outs
 
 
 @pytest.fixture(scope="module")
 def consistent_params():
     # constant R (no slip inflation) so that the data can be drawn from exactly the filter's model
-    return dataclasses.replace(WheelSpeedKFParams.load(), k_slip=0.0, k_accel_front=0.0,
-                               k_accel_rear=0.0)
+    return dataclasses.replace(WheelSpeedKFParams.load().continuous(), k_slip=0.0,
+                               k_accel_front=0.0, k_accel_rear=0.0)
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from observer.estimator.wheel_speed_kf import (
-    FilterpyWheelSpeedKF, O_NIS_JOINT, O_USED_F, O_USED_R, WheelSpeedKF, WheelSpeedKFParams,
+    FilterpyWheelSpeedKF, O_NEW_F, O_NIS_F, O_NIS_JOINT, O_USED_F, O_USED_R, WheelSpeedKF, WheelSpeedKFParams,
     run_wheel_kf)
 
 FS = 800.0
@@ -57,13 +57,15 @@ def synthetic_run(seed: int = 1, duration_s: float = 24.0, spikes: bool = True):
 def run_numba(params, d, v0):
     n = len(d["t"])
     return run_wheel_kf(params.packed(), np.array([v0, 0.0]), params.initial_covariance(),
-                        d["a_model"], d["w_f"] * R_F, d["w_r"] * R_R, 1 + d["model_kappa_f"],
-                        1 + d["model_kappa_r"], d["model_kappa_f"], d["model_kappa_r"])
+                        d["a_model"], d["w_f"], d["w_r"], np.full(n, R_F), np.full(n, R_R),
+                        1 + d["model_kappa_f"], 1 + d["model_kappa_r"], d["model_kappa_f"],
+                        d["model_kappa_r"])
 
 
 @pytest.fixture(scope="module")
 def params():
-    return WheelSpeedKFParams.load()
+    # these synthetic wheel speeds are continuous (white noise, no pulse hold): see test_pulse_*
+    return WheelSpeedKFParams.load().continuous()
 
 
 @pytest.fixture(scope="module")
@@ -197,4 +199,74 @@ def test_equals_the_thesis_predictor_equations(params):
         # the implementation's filtered x_{k|k} maps to the thesis's x_{k+1} by one predict
         worst = max(worst, abs((A @ xs[k] + B * d["a_model"][k + 1])[0] - x_next[0]))
         x = x_next
+    assert worst < 1e-9, worst
+
+
+def pulse_channel(t, omega, n_pulses, tooth_err_rad, fs_fine=16000.0):
+    """A pulse wheel-speed channel (6.6.5): edges where the wheel angle passes a bolt (with a fixed
+    spacing error per bolt); at each tick the mean speed over the last period, held until the next
+    edge. Independent of firmware_sim's sensor model on purpose."""
+    tf = np.arange(t[0], t[-1], 1 / fs_fine)
+    wf = np.interp(tf, t, omega)
+    ang = np.concatenate([[0.0], np.cumsum(0.5 * (wf[1:] + wf[:-1]) / fs_fine)])
+    pitch = 2 * np.pi / n_pulses
+    k = np.arange(1, int(ang[-1] / pitch))
+    edge_ang = k * pitch + tooth_err_rad[k % n_pulses]
+    edges = np.interp(edge_ang, ang, tf)
+    i = np.searchsorted(edges, t, side="right") - 1
+    out = np.zeros_like(t)
+    ok = i >= 1
+    out[ok] = np.diff(edge_ang)[i[ok] - 1] / (edges[i[ok]] - edges[i[ok] - 1])
+    return out
+
+
+@pytest.fixture(scope="module")
+def pulse_data():
+    d = synthetic_run(seed=4, duration_s=12.0)
+    rng = np.random.default_rng(104)
+    for name, R, kap, N in (("w_f", R_F, d["kappa_f"], 6), ("w_r", R_R, d["kappa_r"], 4)):
+        d[name] = pulse_channel(d["t"], d["v"] * (1 + kap) / R, N, rng.normal(0, np.radians(0.05), N))
+    # the model's slips exact here, so that the comparison isolates the sensor handling
+    d["model_kappa_f"] = np.where(d["a"] < 0, 0.02 * d["a"] / G, 0.0)
+    d["model_kappa_r"] = np.where(d["a"] > 0, 0.03 * d["a"] / G, 0.01 * d["a"] / G)
+    return d
+
+
+def test_pulse_sensor_hold_and_lag(pulse_data):
+    d = pulse_data
+    full = WheelSpeedKFParams.load()
+    assert (full.pulses_per_rev_front, full.pulses_per_rev_rear) == (6, 4)
+    skip_only = dataclasses.replace(full, pulses_per_rev_front=0, pulses_per_rev_rear=0)
+    rmse = {}
+    for name, p in (("pulse", full), ("skip_only", skip_only), ("continuous", full.continuous())):
+        xs, _, outs = run_numba(p, d, d["v"][0])
+        m = d["t"] > 1.0
+        rmse[name] = np.sqrt(np.mean((xs[m, 0] - d["v"][m]) ** 2))
+        if name == "pulse":
+            new = outs[:, O_NEW_F] > 0
+            # a new sample only when the channel value changes; NIS only for those
+            assert np.array_equal(new[1:], d["w_f"][1:] != d["w_f"][:-1])
+            assert np.isnan(outs[~new, O_NIS_F]).all() and (outs[~new, O_USED_F] == 0).all()
+    # counting a held value once and bringing it forward by half a pulse period both matter
+    assert rmse["pulse"] < 0.03, rmse
+    assert rmse["pulse"] < 0.6 * rmse["skip_only"] < 0.6 * rmse["continuous"], rmse
+
+
+def test_filterpy_and_numba_agree_on_pulse_data(pulse_data):
+    d = pulse_data
+    p = WheelSpeedKFParams.load()
+    nb, fp = WheelSpeedKF(p, d["v"][0]), FilterpyWheelSpeedKF(p, d["v"][0])
+    worst, held, gated = 0.0, 0, 0
+    for k in range(0, 4000):
+        args = (d["a_model"][k], d["w_f"][k], d["w_r"][k], R_F, R_R, d["model_kappa_f"][k],
+                d["model_kappa_r"][k])
+        a, b = nb.step(*args), fp.step(*args)
+        assert (a.used_front, a.used_rear, a.new_front, a.new_rear) == (b.used_front, b.used_rear,
+                                                                        b.new_front, b.new_rear)
+        held += (not a.new_front)
+        gated += a.new_rear and not a.used_rear
+        for f in ("speed_mps", "accel_bias_mps2", "speed_sigma_mps", "innovation_front_mps",
+                  "innovation_rear_mps"):
+            worst = max(worst, abs(getattr(a, f) - getattr(b, f)))
+    assert held > 1000 and gated > 5
     assert worst < 1e-9, worst

@@ -14,6 +14,8 @@ so 0 is returned: TC and ABS then do not act.
 """
 from __future__ import annotations
 
+import math
+
 from numba import njit
 
 
@@ -25,3 +27,15 @@ def slip_ratio(wheel_radps: float, rolling_radius_m: float, axle_speed_mps: floa
     if v < min_speed_mps:
         return 0.0
     return (wheel_radps * rolling_radius_m - axle_speed_mps) / v
+
+
+@njit(cache=True)
+def rolling_radius_m(profile_coeffs, camber_rad: float, deflection_m: float) -> float:
+    """Rolling radius from the tyre profile (5.5): distance from the spin axis to the loaded contact
+    point, z(gamma) - d cos(gamma). ``profile_coeffs`` = observer.tyre.profile.TyreProfile.to_vector();
+    camber in ISO-W (observer/tyre/conventions.py); d the tyre's vertical deflection (q3 or q4), m.
+    This is 4.13's "converted to road speed, using the roll angle and tyre profile data"."""
+    c1, c2, c3, c4 = profile_coeffs[7], profile_coeffs[8], profile_coeffs[9], profile_coeffs[10]
+    g2 = camber_rad * camber_rad
+    z = ((c1 * g2 + c2) * g2 + c3) * g2 + c4
+    return z - deflection_m * math.cos(camber_rad)

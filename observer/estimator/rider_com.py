@@ -58,6 +58,16 @@ def rider_offset_scalar(ay_mps2: float, az_mps2: float, tyre_offset_y_m: float, 
 
 
 @njit(cache=True)
+def wheelbase_line_offset_m(contact_y_front_m: float, contact_y_rear_m: float,
+                            com_fraction_from_rear: float) -> float:
+    """T_y of eq. 4.8: lateral offset (frame A's y) of the line joining the tyre contact points,
+    at the combined CoM's position along the wheelbase (0 at the rear contact, 1 at the front).
+    contact_y_*: the profile's contact y(gamma) (observer.tyre.profile, wheel frame; negative when
+    leaning right), taken in the bike's centre-plane normal (exact for the rear, small steer front)."""
+    return contact_y_rear_m + (contact_y_front_m - contact_y_rear_m) * com_fraction_from_rear
+
+
+@njit(cache=True)
 def surrogate_accelerations(roll_rad: float, speed_mps: float, yaw_rate_radps: float,
                             k_y_mps2_per_rad: float, gravity_mps2: float):
     """(a'_y, a'_z) of 4.6 in ISO: a'_y = -k_y q9; a'_z = sqrt((g/cos(atan(v w/g)))^2 - a'_y^2)."""

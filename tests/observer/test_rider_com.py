@@ -117,3 +117,17 @@ def test_recovery_needs_hold_time(est):
 def test_mass_check():
     with pytest.raises(ValueError):
         RiderComEstimator(RiderComParams.load(), 200.0, 270.0, DT)
+
+
+def test_wheelbase_line_offset_from_profiles():
+    from observer.estimator.rider_com import wheelbase_line_offset_m
+    from observer.config import config_path
+    from observer.tyre.profile import TyreProfile
+    f = TyreProfile.from_tir(config_path("tyres", "dunlop_d211_front_tuned.tir"))
+    r = TyreProfile.from_tir(config_path("tyres", "dunlop_d211_rear_tuned.tir"))
+    g = math.radians(45)
+    yf, yr = f.contact(g)[0], r.contact(g)[0]
+    assert yf < 0 and yr < yf                     # leaning right: contacts to the right; rear wider
+    ty = wheelbase_line_offset_m(yf, yr, 0.45)
+    assert yr < ty < yf
+    assert ty == pytest.approx(yr + 0.45 * (yf - yr))

@@ -138,3 +138,19 @@ def test_abs_factor_properties(slips, target, strict_frac, kabs, min_factor):
     # monotone: more under-rotation never gives more brake torque
     f = [abs_factor(s, target, kabs, min_factor) for s in sorted(slips)]
     assert all(x <= y + 1e-15 for x, y in zip(f, f[1:]))
+
+
+def test_rolling_radius_from_the_thesis_profile():
+    from observer.control.slip import rolling_radius_m
+    from observer.tyre.profile import TyreProfile
+    prof = TyreProfile.from_tir(config_path("tyres", "dunlop_d211_rear_tuned.tir"))
+    c = prof.to_vector()
+    r0 = rolling_radius_m(c, 0.0, 0.0)
+    assert r0 == pytest.approx(prof.contact(0.0)[1])
+    assert 0.30 < r0 < 0.33                          # thesis rear unloaded radius 320.4 mm
+    # leaning, the contact moves to the narrower shoulder: smaller rolling radius, and deflection
+    # along the road normal shortens it by d cos(gamma)
+    r50 = rolling_radius_m(c, math.radians(50), 0.0)
+    assert r50 < r0
+    assert rolling_radius_m(c, math.radians(50), 0.01) == pytest.approx(r50 - 0.01 * math.cos(math.radians(50)))
+    assert rolling_radius_m(c, -0.5, 0.0) == pytest.approx(rolling_radius_m(c, 0.5, 0.0))

@@ -1,0 +1,56 @@
+# motobs diagnose: nominal values the log-only checks compare against, and the decision thresholds.
+# Loaded by observer/discovery/settings.py. Every number has its provenance; thresholds say why.
+#
+# The nominal block is what the observer's nominal model assumes. When the CBR600RR bike config
+# (configs/bikes/cbr600rr.yaml, issue 5) provides the same quantity, settings.py prefers it.
+
+nominal:
+  gravity_mps2: 9.81                  # standard gravity (model input u_in[20], Table 4.9)
+  wheel_radius_front_m: 0.3032        # unloaded radius, 120/70 ZR17 D211, circumference 1905 mm (5.5)
+  wheel_radius_rear_m: 0.3204         # unloaded radius, 180/55 ZR17 D211, circumference 2013 mm (5.5)
+  wheel_pulses_front: 6               # Hall sensor on 6 front disc bolts (6.6.5)
+  wheel_pulses_rear: 4                # Hall sensor on 4 rear disc bolts (6.6.6)
+  crank_teeth: 12                     # crank trigger wheel (6.6.1)
+  shaft_teeth: 28                     # 6th-gear wheel on the output shaft read by the speedo sensor (Table 6.1: 24/28)
+  # pulse-timed speed lags the instantaneous speed: the period is measured over the last interval
+  # (centre half an interval back) and held until the next pulse (another half interval on average)
+  pulse_lag_periods: 1.0
+  mass_kg: 270.0                      # bike and rider (4.5.5)
+  wheel_inertia_front_kgm2: 0.484     # Y moment of inertia (4.5.5)
+  wheel_inertia_rear_kgm2: 0.638      # Y moment of inertia (4.5.5)
+  air_density_kgpm3: 1.235            # 10 C, 1004 mbar, the coast-down day (4.5.5)
+  cda_m2: 0.4078                      # from the freewheel coast-down fit (4.5.5, eq. 4.6)
+  mech_drag_n: 51.2                   # remaining drag Fr = -(0.7857 v + 51.2) N (eq. 4.7)
+  mech_drag_n_per_mps: 0.7857         # (eq. 4.7)
+  steer_stroke_straight_mm: 0.0       # steering-damper sensor zero is straight ahead (6.6.9)
+
+segments:
+  straight_yaw_rate_radps: 0.03       # |GPS course rate| below this is a straight (a 30 m/s bike turning
+                                      # at 0.03 rad/s has a 1 km radius)
+  straight_min_s: 1.0                 # shortest straight piece used
+  straight_min_speed_mps: 12.0        # below this the rider weaves and the GPS course is noisy
+  steady_max_ax_mps2: 1.5             # |longitudinal acceleration| for steady riding (no drive/brake slip)
+  brake_off_bar: 1.0                  # brake pressure below which the brakes are off
+  coast_throttle_pct: 2.0             # throttle closed
+  coast_min_s: 2.0                    # shortest coast-down piece used
+
+# Smallest effects worth reporting: below these a finding is not practically significant even if the
+# bootstrap says the gain is real (sensor tolerances a careful engineer would accept).
+practical:
+  gyro_bias_radps: 0.004              # 0.23 deg/s: a MEMS rate gyro's turn-on bias is of this order
+  wheel_radius_scale: 0.004           # 0.4 %: rolling radius varies by about this with pressure and wear
+  delay_s: 0.0025                     # 2 samples at 800 Hz
+  stroke_offset_mm: 0.3               # 0.2 % of the 150 mm fork sensor; about 0.25 deg of steer
+  cda_scale: 0.05                     # 5 % of CdA
+  headwind_mps: 1.0
+  order_snr: 3.0                      # order line amplitude over its off-order floor
+  order_coverage: 0.5                 # share of windows where the line stands out
+
+decision:
+  min_confidence: 0.95                # lap-block bootstrap P(gain > 0)
+  max_p_value: 0.05
+  min_relative_gain: 0.02             # held-out RMSE must drop by at least 2 %
+  n_boot: 2000
+  split: alternate                    # alternate | first_k
+  sectors_if_fewer_laps: 4            # with fewer than this many held-out laps, bootstrap blocks are
+                                      # quarter-laps (still contiguous pieces of held-out laps)

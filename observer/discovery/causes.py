@@ -1,0 +1,728 @@
+"""The library of candidate causes: what could make the data depart from the nominal model.
+
+Each cause is a registered class with
+  * ``name`` and ``parameters``: the simulator's effect name and parameter names and units
+    (firmware_sim/effects.py CATALOGUE; the table EFFECT_PARAMETERS below is the single mapping,
+    checked against the catalogue by the tests when firmware_sim is importable);
+  * a signature: a statistic computed on the training laps only, which gates the candidate (a cause
+    whose signature is absent is not proposed at all, so a clean log cannot pick up a "gain" from
+    fitting noise);
+  * a model extension fitted on the training laps: an augmented bias (gyro bias, stroke offset), a
+    sensor-model correction (a delay found by cross-correlation, an rpm-tracking notch, a rolling-
+    radius scale), or a physical parameter re-estimated by least squares or golden section (CdA,
+    headwind; the tyre, mass, brake and lean parameters through the observer, see innovations.py);
+  * a gain metric: per-sample errors on the held-out laps before and after the extension, which
+    pipeline.py turns into a lap-block bootstrap (significance.py).
+
+``source`` says what a cause needs: "log" (the measured log and simple kinematics: implemented here),
+"observer" (the observer's innovations or a re-run of its model: innovations.py, to be fed by the
+observer of issue 7), or both.
+
+Sign conventions are the log's (ISO 8855: x forward, y left, z up; ARCHITECTURE.md).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+import numpy as np
+
+from observer.discovery.context import Context, LogContext
+from observer.discovery.fitting import golden_section
+from observer.discovery.orders import Demodulator, rpm_notch, track_order
+from observer.discovery.residuals import estimate_delay_s
+from observer.discovery.signals import (derivative, freewheel_mask, highpass, lowpass,
+                                        min_duration, steady_mask, wheel_speed_mps)
+
+# Simulator effect name -> {parameter: unit}, from firmware_sim/effects.py CATALOGUE (issue 6).
+# The one table to update if the simulator renames something.
+EFFECT_PARAMETERS: dict[str, dict[str, str]] = {
+    "imu_engine_vibration": {"amp_mps2": "m/s^2", "order1_ratio": "-", "y_ratio": "-", "x_ratio": "-",
+                             "gyro_radps": "rad/s", "gyro_x_ratio": "-", "rpm_ref": "rpm", "bracket_hz": "Hz",
+                             "bracket_zeta": "-", "lf_z_mps2": "m/s^2", "lf_y_mps2": "m/s^2", "lf_tau_s": "s"},
+    "gyro_bias": {"axis": "-", "radps": "rad/s"},
+    "channel_delay": {"channel": "-", "s": "s"},
+    "stroke_sensor_offset": {"channel": "-", "mm": "mm"},
+    "wheel_radius_error": {"wheel": "-", "scale": "-"},
+    "road_grade": {"profile": "-", "scale": "-"},
+    "rider_lean": {"m_per_rad": "m/rad"},
+    "tyre_lateral_grip": {"wheel": "-", "scale": "-"},
+    "mass_offset": {"kg": "kg", "x_m": "m", "y_m": "m", "z_m": "m"},
+    "aero_drag": {"scale": "-"},
+    "brake_gain": {"wheel": "-", "scale": "-"},
+    "headwind": {"mps": "m/s", "from_deg": "deg"},
+}
+
+#: engine speed at which vibration amplitudes are quoted (4.6: 12,670 rpm; the simulator's default rpm_ref)
+VIBRATION_RPM_REF = 12670.0
+
+
+@dataclass
+class Candidate:
+    """A proposed cause with its fitted extension and its held-out errors (pooled over logs)."""
+
+    cause: str
+    parameters: dict
+    evidence: str
+    channels: list[str]
+    score: float                     # training signature strength (z-like; larger = stronger)
+    practical: bool                  # fitted size beyond the practical threshold (settings.practical)
+    e_before: np.ndarray             # held-out per-sample errors before the extension
+    e_after: np.ndarray              # ... and after
+    blocks: np.ndarray               # bootstrap block id per error sample
+    group: str = ""                  # mutually exclusive alternatives share a group (keep the best)
+    unit: str = ""                   # unit of e_before / e_after
+    plots: dict = field(default_factory=dict)   # data for report.py
+    y_meas: np.ndarray | None = None  # held-out measured values behind e (for fit %), when meaningful
+
+
+class Cause:
+    name: str = ""
+    source: str = "log"
+    summary: str = ""
+    signature: str = ""
+    extension: str = ""
+    gain_metric: str = ""
+
+    @property
+    def parameters(self) -> dict[str, str]:
+        return EFFECT_PARAMETERS[self.name]
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        """Log-only scoring; observer-based causes return [] here and are scored in innovations.py."""
+        return []
+
+    def describe(self) -> str:
+        params = ", ".join(f"{k} [{u}]" for k, u in self.parameters.items())
+        return (f"{self.name}  (needs: {self.source})\n    {self.summary}\n    parameters: {params}\n"
+                f"    signature: {self.signature}\n    extension: {self.extension}\n    gain: {self.gain_metric}")
+
+
+REGISTRY: dict[str, Cause] = {}
+
+
+def register(cls: type[Cause]) -> type[Cause]:
+    inst = cls()
+    if inst.name not in EFFECT_PARAMETERS:
+        raise KeyError(f"cause {inst.name!r} has no entry in EFFECT_PARAMETERS")
+    REGISTRY[inst.name] = inst
+    return cls
+
+
+# ----------------------------------------------------------------------------- helpers
+def _pool(parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]]):
+    if not parts:
+        return np.array([]), np.array([]), np.array([], dtype=int)
+    b = np.concatenate([p[0] for p in parts])
+    a = np.concatenate([p[1] for p in parts])
+    k = np.concatenate([p[2] for p in parts])
+    ok = np.isfinite(b) & np.isfinite(a) & (k >= 0)
+    return b[ok], a[ok], k[ok]
+
+
+def _finite_like(ys: list[np.ndarray], parts) -> np.ndarray:
+    """The reference values pooled exactly as _pool pools the errors (same finite-sample filter)."""
+    if not ys:
+        return np.array([])
+    y = np.concatenate(ys)
+    b = np.concatenate([p[0] for p in parts])
+    a = np.concatenate([p[1] for p in parts])
+    k = np.concatenate([p[2] for p in parts])
+    return y[np.isfinite(b) & np.isfinite(a) & (k >= 0)]
+
+
+def _per_lap_means(x: np.ndarray, mask: np.ndarray, lap_id: np.ndarray, min_n: int = 50) -> np.ndarray:
+    out = []
+    for lid in np.unique(lap_id[mask & (lap_id >= 0)]):
+        m = mask & (lap_id == lid)
+        if m.sum() >= min_n:
+            out.append(float(np.mean(x[m])))
+    return np.asarray(out)
+
+
+def _location_and_z(values: np.ndarray) -> tuple[float, float]:
+    """Mean of per-lap values and its z against 0 (standard error across laps)."""
+    if len(values) == 0:
+        return 0.0, 0.0
+    m = float(values.mean())
+    if len(values) < 2:
+        return m, 0.0
+    se = float(values.std(ddof=1) / np.sqrt(len(values)))
+    return m, (abs(m) / se if se > 0 else float("inf"))
+
+
+# ----------------------------------------------------------------------------- gyro bias
+@register
+class GyroBias(Cause):
+    name = "gyro_bias"
+    summary = "a constant offset on one rate gyro"
+    signature = ("mean gyro reading on straights (selected by GPS course rate, not by the gyros) differs "
+                 "from zero consistently lap after lap; on a straight the true body rates average to zero")
+    extension = "augmented constant bias on that axis (subtract it from the reading / a bias state)"
+    gain_metric = "RMSE of the gyro on held-out straights (ideal 0 mean), before and after removing the bias"
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        out = []
+        thr = ctx.settings.practical.gyro_bias_radps
+        for axis in ("x", "y", "z"):
+            ch = f"w{axis}_radps"
+            vals = []
+            for lc in ctx.logs:
+                if ch in lc.log.columns:
+                    vals.append(_per_lap_means(lc.log[ch], lc.straight & lc.train, lc.lap_id))
+            if not vals:
+                continue
+            b, z = _location_and_z(np.concatenate(vals))
+            if z < 3.0:
+                continue
+            parts = []
+            for lc in ctx.logs:
+                if ch not in lc.log.columns:
+                    continue
+                m = lc.straight & lc.held
+                x = lc.log[ch][m]
+                parts.append((x, x - b, lc.block[m]))
+            eb, ea, blk = _pool(parts)
+            how = ", ".join(sorted({lc.straight_how for lc in ctx.logs}))
+            out.append(Candidate(self.name, {"axis": axis, "radps": b},
+                                 f"{ch} averages {b:+.4f} rad/s on straights ({how}), z = {z:.1f} across training "
+                                 f"{ctx.units()}", [ch], z, abs(b) >= thr, eb, ea, blk, unit="rad/s"))
+        return out
+
+
+# ----------------------------------------------------------------------------- wheel radius
+@register
+class WheelRadiusError(Cause):
+    name = "wheel_radius_error"
+    summary = "a wheel's true rolling radius differs from nominal (wear, pressure)"
+    signature = ("in steady straight riding (no drive or brake slip) the ratio of the two wheels' road speeds "
+                 "departs from 1, and the GPS speed says which wheel is off")
+    extension = "rolling-radius scale of that wheel (true radius / nominal), a sensor-model correction"
+    gain_metric = ("RMSE of that wheel's road speed against the other wheel's on held-out steady straights "
+                   "(m/s)")
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        s = ctx.settings
+        ratios, gps = [], {"front": [], "rear": []}
+        steadies = {}
+        for lc in ctx.logs:
+            lg = lc.log
+            if not lg.has("wheel_front_radps", "wheel_rear_radps"):
+                continue
+            st = steady_mask(lg, s, lc.straight)
+            vf, vr = wheel_speed_mps(lg, s, "front"), wheel_speed_mps(lg, s, "rear")
+            steadies[lc.index] = (st, vf, vr)
+            m = st & lc.train & (vf > 5) & (vr > 5)
+            ratios.append(_per_lap_ratio(vr, vf, m, lc.lap_id))
+            if "gps_speed_mps" in lg.columns:
+                for w, v in (("front", vf), ("rear", vr)):
+                    gps[w].append(_per_lap_ratio(lg["gps_speed_mps"], v, m, lc.lap_id))
+        if not ratios:
+            return []
+        r = np.concatenate(ratios)
+        if len(r) == 0:
+            return []
+        rho, z = _location_and_z(np.log(r))   # log(v_r / v_f)
+        if z < 3.0:
+            return []
+        g = {w: float(np.median(np.concatenate(v))) if v and len(np.concatenate(v)) else float("nan")
+             for w, v in gps.items()}
+        # rear radius scale s_r: v_r = v / s_r -> v_r/v_f = 1/s_r ; front: v_r/v_f = s_f
+        if np.isfinite(g["front"]) and np.isfinite(g["rear"]):
+            wheel = "front" if abs(g["front"] - 1) > abs(g["rear"] - 1) else "rear"
+            how = f"GPS/wheel speed: front {g['front']:.4f}, rear {g['rear']:.4f}"
+        else:
+            wheel = "rear" if rho < 0 else "front"
+            how = "no GPS: attributed to the wheel that reads fast"
+        scale = float(np.exp(rho)) if wheel == "front" else float(np.exp(-rho))
+        other = "rear" if wheel == "front" else "front"
+        parts, ys = [], []
+        for lc in ctx.logs:
+            if lc.index not in steadies:
+                continue
+            st, vf, vr = steadies[lc.index]
+            v = {"front": vf, "rear": vr}
+            m = st & lc.held & (vf > 5) & (vr > 5)
+            parts.append((v[wheel][m] - v[other][m], v[wheel][m] * scale - v[other][m], lc.block[m]))
+            ys.append(v[other][m])
+        eb, ea, blk = _pool(parts)
+        return [Candidate(self.name, {"wheel": wheel, "scale": scale},
+                          f"rear/front road-speed ratio {np.exp(rho):.4f} on steady straights (z = {z:.1f}); {how}",
+                          [f"wheel_{wheel}_radps"], z, abs(scale - 1) >= s.practical.wheel_radius_scale,
+                          eb, ea, blk, unit="m/s", y_meas=_finite_like(ys, parts))]
+
+
+def _per_lap_ratio(num: np.ndarray, den: np.ndarray, mask: np.ndarray, lap_id: np.ndarray) -> np.ndarray:
+    """Per-lap median of the ratio num/den over the masked samples."""
+    out = []
+    for lid in np.unique(lap_id[mask & (lap_id >= 0)]):
+        m = mask & (lap_id == lid) & (den > 0) & (num > 0)
+        if m.sum() >= 100:
+            out.append(float(np.median(num[m] / den[m])))
+    return np.asarray(out)
+
+
+# ----------------------------------------------------------------------------- channel delay
+#: channels whose relative timing the log alone can check: all are (derivatives of) road/engine speed
+DELAY_GROUP = ("wheel_front_radps", "wheel_rear_radps", "rpm", "shaft_rpm", "ax_mps2", "gps_speed_mps")
+
+
+def _rate_signals(lc: LogContext, ctx: Context) -> tuple[dict[str, np.ndarray], np.ndarray, dict[str, np.ndarray]]:
+    """z_c = d/dt ln(speed_c) (speed channels) or ax / v (accelerometer), all filtered alike (zero
+    phase), a common validity mask, and each channel's intrinsic lag (pulse timing, GPS latency)."""
+    lg, s = lc.log, ctx.settings
+    fs = lg.fs_hz
+    nom = s.nominal
+    vref = wheel_speed_mps(lg, s, "rear") if "wheel_rear_radps" in lg.columns else lg["gps_speed_mps"]
+    mask = lowpass(vref, 1.0, fs) > 8.0
+    z, lag = {}, {}
+    teeth = {"wheel_front_radps": nom.wheel_pulses_front, "wheel_rear_radps": nom.wheel_pulses_rear,
+             "rpm": nom.crank_teeth, "shaft_rpm": nom.shaft_teeth}
+    for c in DELAY_GROUP:
+        if c not in lg.columns:
+            continue
+        x = lg[c]
+        if c == "ax_mps2":
+            zc = lowpass(x, 5.0, fs) / np.maximum(lowpass(vref, 5.0, fs), 5.0)
+            lag[c] = 0.0
+        elif c == "gps_speed_mps":
+            continue   # 10 Hz held: too coarse for sample-level timing; left to the observer hook
+        else:
+            zc = derivative(np.log(np.maximum(lowpass(x, 5.0, fs), 1.0)), fs, 0.1)
+            omega = x * (2 * np.pi / 60.0 if c.endswith("rpm") else 1.0)
+            valid = mask & (omega > 1.0)
+            lag[c] = float(nom.pulse_lag_periods * np.mean(2 * np.pi / (teeth[c] * omega[valid]))) if valid.any() else 0.0
+        z[c] = zc
+    if "rpm" in z and "shaft_rpm" in lg.columns:
+        # engine coupled to the gearbox only with the clutch engaged: ratio steady, in gear
+        lr = np.log(np.maximum(lg["rpm"], 1.0) / np.maximum(lg["shaft_rpm"], 1.0))
+        steady = np.abs(lr - lowpass(lr, 0.5, fs)) < 0.01
+        if "gear" in lg.columns:
+            steady &= lg["gear"] >= 1
+        z["rpm"] = np.where(min_duration(steady, int(0.5 * fs)), z["rpm"], np.nan)
+    return z, mask, lag
+
+
+@register
+class ChannelDelay(Cause):
+    name = "channel_delay"
+    summary = "one channel's signal path is late by a fixed time"
+    signature = ("cross-correlation lag between channels that should be synchronous (wheel speeds, engine "
+                 "and gearbox-shaft speed as d ln(speed)/dt, longitudinal acceleration as ax/v), after removing "
+                 "each pulse-timed channel's own lag (one pulse period); the delayed channel is the one whose "
+                 "lag all partners agree on (median over partners). Other channels: innovations.py")
+    extension = "a delay in the sensor model of that channel (read the channel that much earlier)"
+    gain_metric = "RMSE of the channel's rate signal against its partners' mean, held-out laps, before/after the shift"
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        per_pair: dict[tuple[str, str], list[float]] = {}
+        sigs = {}
+        for lc in ctx.logs:
+            z, mask, lag = _rate_signals(lc, ctx)
+            sigs[lc.index] = (z, mask, lag)
+            names = list(z)
+            fs = lc.fs_hz
+            for i, a in enumerate(names):
+                for b in names[i + 1:]:
+                    m = mask & lc.train & np.isfinite(z[a]) & np.isfinite(z[b])
+                    if m.sum() < 5 * fs:
+                        continue
+                    za = np.where(m, z[a] - np.nanmean(z[a][m]), 0.0)
+                    zb = np.where(m, z[b] - np.nanmean(z[b][m]), 0.0)
+                    d, rho = estimate_delay_s(za, zb, fs, 0.25, differentiate=False)
+                    if rho < 0.3:
+                        continue
+                    d -= lag[b] - lag[a]
+                    per_pair.setdefault((a, b), []).append(d)
+        if not per_pair:
+            return []
+        chans = sorted({c for p in per_pair for c in p})
+        tau, spread = {}, {}
+        for c in chans:
+            est = []
+            for (a, b), ds in per_pair.items():
+                if c == b:
+                    est.append(np.mean(ds))
+                elif c == a:
+                    est.append(-np.mean(ds))
+            if est:
+                tau[c] = float(np.median(est))
+                spread[c] = float(np.std(est)) if len(est) > 1 else 0.0
+        if len(chans) >= 3:
+            c_star = max(tau, key=lambda c: abs(tau[c]))
+        else:   # one pair: the lagging channel is the delayed one (a delay cannot run ahead)
+            c_star = max(tau, key=lambda c: tau[c])
+        d = tau[c_star]
+        fs0 = ctx.logs[0].fs_hz
+        score = abs(d) * fs0 / (1.0 + spread[c_star] * fs0)
+        if abs(d) * fs0 < 1.0 or d <= 0:
+            return []
+        parts = []
+        for lc in ctx.logs:
+            z, mask, lag = sigs[lc.index]
+            if c_star not in z:
+                continue
+            partners = [c for c in z if c != c_star]
+            if not partners:
+                continue
+            t = lc.log.t_s
+            ref = np.nanmean(np.vstack([z[c] for c in partners]), axis=0)
+            zc = z[c_star]
+            shifted = np.interp(t + d, t, np.nan_to_num(zc), right=np.nan)
+            shifted[~np.isfinite(np.interp(t + d, t, zc))] = np.nan
+            m = mask & lc.held & np.isfinite(zc) & np.isfinite(ref)
+            parts.append((zc[m] - ref[m], shifted[m] - ref[m], lc.block[m]))
+        eb, ea, blk = _pool(parts)
+        others = ", ".join(f"{c} {1e3 * tau[c]:+.1f} ms" for c in chans if c != c_star)
+        return [Candidate(self.name, {"channel": c_star, "s": d},
+                          f"{c_star} lags its synchronous partners by {1e3 * d:.1f} ms (median over partners, "
+                          f"pulse lag removed; others: {others})", [c_star], score,
+                          abs(d) >= ctx.settings.practical.delay_s, eb, ea, blk, unit="1/s")]
+
+
+# ----------------------------------------------------------------------------- stroke sensor offset
+@register
+class StrokeSensorOffset(Cause):
+    name = "stroke_sensor_offset"
+    source = "log+observer"
+    summary = "a stroke sensor zeroed wrongly or its bracket slipped"
+    signature = ("steer_stroke_mm: the mean on straights departs from the straight-ahead zero (log only); "
+                 "fork_mm, rear_stroke_mm: a constant innovation on the suspension channels (observer: the "
+                 "straight-line sag depends on load and aero, so the log alone has no reference)")
+    extension = "a constant offset in that channel's sensor model"
+    gain_metric = "RMSE of the channel against its reference on held-out straights (mm)"
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        ch = "steer_stroke_mm"
+        ref = ctx.settings.nominal.steer_stroke_straight_mm
+        vals = [_per_lap_means(lc.log[ch] - ref, lc.straight & lc.train, lc.lap_id)
+                for lc in ctx.logs if ch in lc.log.columns]
+        if not vals:
+            return []
+        off, z = _location_and_z(np.concatenate(vals))
+        if z < 3.0:
+            return []
+        parts = []
+        for lc in ctx.logs:
+            if ch in lc.log.columns:
+                m = lc.straight & lc.held
+                e = lc.log[ch][m] - ref
+                parts.append((e, e - off, lc.block[m]))
+        eb, ea, blk = _pool(parts)
+        return [Candidate(self.name, {"channel": ch, "mm": off},
+                          f"{ch} reads {off:+.2f} mm on straights (z = {z:.1f}, expected {ref:g} mm straight ahead)",
+                          [ch], z, abs(off) >= ctx.settings.practical.stroke_offset_mm, eb, ea, blk, unit="mm")]
+
+
+# ----------------------------------------------------------------------------- IMU engine vibration
+IMU_CHANNELS = ("ax_mps2", "ay_mps2", "az_mps2", "wx_radps", "wy_radps", "wz_radps")
+
+
+@register
+class ImuEngineVibration(Cause):
+    name = "imu_engine_vibration"
+    summary = "the IMU bracket vibrates with the engine (4.6): order 0.5 and 1 lines following rpm"
+    signature = ("order lines at 0.5 and 1 (computed order tracking, windows of 64 revolutions, SNR over the "
+                 "off-order floor) present across the rpm range on the training laps; a fixed-frequency tone "
+                 "is not an order")
+    extension = ("rpm-tracking notches at the detected orders (4.6: two notches, orders 1 and 0.5), at the "
+                 "folded frequency where an order aliases")
+    gain_metric = ("RMSE of the channel above the dynamics band (high-pass 20 Hz) on held-out laps, before and "
+                   "after the notches; the low-frequency bracket error is reported, not removed (4.6)")
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        s = ctx.settings
+        found: dict[str, dict[float, tuple[float, float, float]]] = {}
+        tracks: dict[tuple[str, float], list] = {}
+        for lc in ctx.logs:
+            lg = lc.log
+            if "rpm" not in lg.columns:
+                continue
+            for lp in lc.laps:
+                if not (lp.complete and lc.train[lp.i_start]):
+                    continue
+                sl = slice(lp.i_start, lp.i_end)
+                dm = Demodulator(lg.t_s[sl], lg["rpm"][sl])
+                for ch in IMU_CHANNELS:
+                    if ch in lg.columns:
+                        for o in (0.5, 1.0):
+                            tracks.setdefault((ch, o), []).append(
+                                track_order(lg[ch][sl], lg.t_s[sl], lg["rpm"][sl], o, fs_hz=lc.fs_hz, demod=dm))
+        for (ch, o), trs in tracks.items():
+            rpm_w = np.concatenate([t.rpm for t in trs])
+            amp = np.concatenate([t.amplitude for t in trs])
+            snr = np.concatenate([t.snr for t in trs])
+            if len(amp) < 8:
+                continue
+            det = snr > s.practical.order_snr
+            cov = float(det.mean())
+            span_all = float(np.ptp(rpm_w))
+            span = float(np.ptp(rpm_w[det]) / span_all) if det.sum() >= 2 and span_all > 0 else 0.0
+            if cov >= s.practical.order_coverage and span >= 0.5:
+                found.setdefault(ch, {})[o] = (cov, _amplitude_at(rpm_w, amp, VIBRATION_RPM_REF), float(np.median(snr)))
+        if not found:
+            return []
+        # primary channel: the strongest 0.5-order line relative to its floor
+        primary = max(found, key=lambda c: max(v[2] for v in found[c].values()))
+        orders = sorted({o for v in found.values() for o in v})
+        params = _vibration_parameters(found)
+        parts = []
+        plots = {}
+        for lc in ctx.logs:
+            lg = lc.log
+            if primary not in lg.columns:
+                continue
+            fs = lc.fs_hz
+            x = lg[primary]
+            xn = rpm_notch(x, lg.t_s, lg["rpm"], orders=orders, fs_hz=fs)
+            hb, ha = highpass(x, 20.0, fs), highpass(xn, 20.0, fs)
+            m = lc.held & (lg["rpm"] > 3000)
+            parts.append((hb[m], ha[m], lc.block[m]))
+            if not plots:
+                plots = {"channel": primary, "log": lc.index, "x": x, "x_notched": xn}
+        eb, ea, blk = _pool(parts)
+        cover = "; ".join(f"{c}: " + ", ".join(f"order {o:g} in {100 * v[0]:.0f} % of windows, "
+                                               f"{v[1]:.3g} at {VIBRATION_RPM_REF:.0f} rpm"
+                                               for o, v in sorted(found[c].items())) for c in found)
+        score = max(v[2] for lines in found.values() for v in lines.values())
+        return [Candidate(self.name, params, f"engine-order lines: {cover}", sorted(found), score, True,
+                          eb, ea, blk, unit=("m/s^2" if primary.endswith("mps2") else "rad/s"), plots=plots)]
+
+
+def _amplitude_at(rpm_w: np.ndarray, amp: np.ndarray, rpm_ref: float, half_band: float = 750.0) -> float:
+    """Line amplitude near rpm_ref: median of windows within +-half_band rpm, else a log-log fit."""
+    near = np.abs(rpm_w - rpm_ref) <= half_band
+    if near.sum() >= 3:
+        return float(np.median(amp[near]))
+    ok = amp > 0
+    if ok.sum() >= 3 and np.ptp(np.log(rpm_w[ok])) > 0:
+        k, c = np.polyfit(np.log(rpm_w[ok]), np.log(amp[ok]), 1)
+        return float(np.exp(c + k * np.log(rpm_ref)))
+    return float(np.median(amp)) if len(amp) else 0.0
+
+
+def _vibration_parameters(found: dict) -> dict:
+    """Map detected lines to the simulator's parameters (firmware_sim/effects.py imu_engine_vibration)."""
+    def a(ch, o):
+        return found.get(ch, {}).get(o, (0, 0.0, 0))[1]
+    p = {"rpm_ref": VIBRATION_RPM_REF}
+    az05 = a("az_mps2", 0.5)
+    if az05 > 0:
+        p["amp_mps2"] = az05
+        p["order1_ratio"] = a("az_mps2", 1.0) / az05
+        p["y_ratio"] = a("ay_mps2", 0.5) / az05
+        p["x_ratio"] = a("ax_mps2", 0.5) / az05
+    g = [a(c, 0.5) for c in ("wy_radps", "wz_radps") if a(c, 0.5) > 0]
+    if g:
+        p["gyro_radps"] = float(np.mean(g))
+        p["gyro_x_ratio"] = a("wx_radps", 0.5) / p["gyro_radps"]
+    p["lines"] = {ch: {f"order_{o:g}": v[1] for o, v in lines.items()} for ch, lines in found.items()}
+    return p
+
+
+# ----------------------------------------------------------------------------- coast-down drag
+def _coast_samples(lc: LogContext, ctx: Context):
+    """(mask, v, a_meas, heading) for freewheel coasting (signals.freewheel_mask)."""
+    lg, s = lc.log, ctx.settings
+    if "coast" in lc.cache:
+        return lc.cache["coast"]
+    if not lg.has("wheel_front_radps", "wheel_rear_radps"):
+        lc.cache["coast"] = None
+        return None
+    m = freewheel_mask(lg, s, lc.straight)
+    fs = lg.fs_hz
+    v = 0.5 * (wheel_speed_mps(lg, s, "front") + wheel_speed_mps(lg, s, "rear"))
+    v = lowpass(v, 2.0, fs)
+    a = derivative(v, fs, 0.5)
+    # drop the edges of each piece (the derivative window straddles the transition)
+    m = min_duration(m, int(2.0 * fs)) & _erode(m, int(0.3 * fs))
+    lc.cache["coast"] = (m, v, a)
+    return lc.cache["coast"]
+
+
+def _erode(m: np.ndarray, k: int) -> np.ndarray:
+    if k <= 0:
+        return m
+    c = np.convolve(m.astype(float), np.ones(2 * k + 1), mode="same")
+    return c >= 2 * k + 1 - 1e-9
+
+
+def coast_deceleration(v: np.ndarray, settings, cda_scale: float = 1.0, headwind_mps: float = 0.0) -> np.ndarray:
+    """Freewheel deceleration model (4.5.5, eqs. 4.3-4.7):
+        m_eff a = -(1/2 rho CdA (v + w)|v + w| + c1 v + c0),   m_eff = m + I_f/R_f^2 + I_r/R_r^2
+    (the wheel-inertia shear forces F = Ks I a of eq. 4.4 are the I/R^2 terms)."""
+    n = settings.nominal
+    u = v + headwind_mps
+    f = 0.5 * n.air_density_kgpm3 * n.cda_m2 * cda_scale * u * np.abs(u) + n.mech_drag_n_per_mps * v + n.mech_drag_n
+    return -f / n.effective_mass_kg
+
+
+class _CoastDrag(Cause):
+    group = "drag"
+
+    def _data(self, ctx):
+        rows = []
+        for lc in ctx.logs:
+            d = _coast_samples(lc, ctx)
+            if d is None:
+                continue
+            m, v, a = d
+            rows.append((lc, m, v, a))
+        return rows
+
+    def _fit(self, ctx, rows) -> float:
+        raise NotImplementedError
+
+    def _model(self, ctx, v, p):
+        raise NotImplementedError
+
+    def _params(self, p) -> dict:
+        raise NotImplementedError
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        rows = self._data(ctx)
+        tr = [(v[m & lc.train], a[m & lc.train]) for lc, m, v, a in rows]
+        if not tr or sum(len(v) for v, _ in tr) < 2 * ctx.logs[0].fs_hz:
+            return []
+        v_tr = np.concatenate([v for v, _ in tr])
+        a_tr = np.concatenate([a for _, a in tr])
+        if np.ptp(v_tr) < 5.0:
+            return []   # need a speed range to separate v^2 from v terms
+        p = self._fit(ctx, v_tr, a_tr)
+        e0 = a_tr - self._model(ctx, v_tr, None)
+        e1 = a_tr - self._model(ctx, v_tr, p)
+        # signature: does the extension explain the training residual? (F-like ratio, 1 parameter)
+        n_eff = max(10, len(v_tr) // int(0.5 * ctx.logs[0].fs_hz))
+        rss0, rss1 = float(np.sum(e0 ** 2)), float(np.sum(e1 ** 2))
+        score = n_eff * np.log(rss0 / max(rss1, 1e-300))
+        if score < 9.0:
+            return []
+        parts, ys = [], []
+        for lc, m, v, a in rows:
+            mh = m & lc.held
+            parts.append((a[mh] - self._model(ctx, v[mh], None), a[mh] - self._model(ctx, v[mh], p), lc.block[mh]))
+            ys.append(a[mh])
+        eb, ea, blk = _pool(parts)
+        pr = self._params(p)
+        return [Candidate(self.name, pr, self._evidence(p, len(v_tr) / ctx.logs[0].fs_hz, v_tr, score),
+                          ["wheel_front_radps", "wheel_rear_radps"], score, self._practical(ctx, p),
+                          eb, ea, blk, group="drag", unit="m/s^2", y_meas=_finite_like(ys, parts),
+                          plots={"v": v_tr, "a": a_tr, "a_nominal": self._model(ctx, v_tr, None),
+                                 "a_fitted": self._model(ctx, v_tr, p)})]
+
+
+@register
+class AeroDrag(_CoastDrag):
+    name = "aero_drag"
+    summary = "drag area CdA differs from the coast-down value"
+    signature = ("freewheel coast-down deceleration (4.5.5: a = p v^2 + q v + r) departs from the nominal model "
+                 "in its v^2 term; from the log when it has freewheel coasting (clutch pulled or neutral), "
+                 "otherwise through the observer's speed innovation (innovations.py)")
+    extension = "CdA scale re-estimated by linear least squares on the coast-down deceleration"
+    gain_metric = "RMSE of the coast-down deceleration (m/s^2) on held-out pieces, before/after"
+
+    def _fit(self, ctx, v, a):
+        n = ctx.settings.nominal
+        q = 0.5 * n.air_density_kgpm3 * n.cda_m2 * v * np.abs(v) / n.effective_mass_kg
+        y = -a - (n.mech_drag_n_per_mps * v + n.mech_drag_n) / n.effective_mass_kg
+        return float(np.sum(q * y) / np.sum(q * q))
+
+    def _model(self, ctx, v, p):
+        return coast_deceleration(v, ctx.settings, cda_scale=1.0 if p is None else p)
+
+    def _params(self, p):
+        return {"scale": p}
+
+    def _practical(self, ctx, p):
+        return abs(p - 1.0) >= ctx.settings.practical.cda_scale
+
+    def _evidence(self, p, dur, v, score):
+        return (f"freewheel coast-down ({dur:.0f} s, {v.min():.0f}-{v.max():.0f} m/s): CdA scale {p:.3f} "
+                f"(least squares on a = -(rho CdA v^2 / 2 + Fr) / m_eff, 4.5.5), GLR {score:.0f}")
+
+
+@register
+class Headwind(_CoastDrag):
+    name = "headwind"
+    summary = "steady wind: aero forces act on the air-relative speed"
+    signature = ("coast-down deceleration departs from nominal in its v term (drag ~ (v + w)^2 = v^2 + 2 w v + "
+                 "w^2), not in its v^2 term; the two drag candidates compete and the better held-out one is kept")
+    extension = "along-track wind speed w re-estimated by golden section on the coast-down residual"
+    gain_metric = "RMSE of the coast-down deceleration (m/s^2) on held-out pieces, before/after"
+
+    def _fit(self, ctx, v, a):
+        f = lambda w: float(np.sum((a - coast_deceleration(v, ctx.settings, headwind_mps=w)) ** 2))
+        return golden_section(f, -20.0, 20.0, tol=0.01, passes=60).x
+
+    def _model(self, ctx, v, p):
+        return coast_deceleration(v, ctx.settings, headwind_mps=0.0 if p is None else p)
+
+    def _params(self, p):
+        return {"mps": p, "from_deg": 0.0}
+
+    def _practical(self, ctx, p):
+        return abs(p) >= ctx.settings.practical.headwind_mps
+
+    def _evidence(self, p, dur, v, score):
+        return (f"freewheel coast-down ({dur:.0f} s, {v.min():.0f}-{v.max():.0f} m/s): along-track wind {p:+.2f} m/s "
+                f"(golden section on the deceleration residual), GLR {score:.0f}; direction taken along the run")
+
+
+# ----------------------------------------------------------------------------- observer-based causes
+class _ObserverCause(Cause):
+    source = "observer"
+
+
+@register
+class RoadGrade(_ObserverCause):
+    name = "road_grade"
+    summary = "the road is not flat: gravity along the grade, crests and dips"
+    signature = ("the longitudinal-acceleration consistency residual ax - dv/dt (= g sin(grade)) and the "
+                 "suspension innovations repeat with lap position (split-half correlation of lap-distance "
+                 "averages, residuals.lap_distance_average)")
+    extension = "an elevation profile along the lap: grade(s) = asin(mean residual(s) / g), integrated to height"
+    gain_metric = "RMSE of the speed and suspension innovations on held-out laps with the profile applied"
+
+
+@register
+class RiderLean(_ObserverCause):
+    name = "rider_lean"
+    summary = "the rider hangs off: CoM lateral offset proportional to roll (4.6, eq. 4.11)"
+    signature = "lateral-acceleration and steering innovations binned against roll: a slope (residuals.bin_by)"
+    extension = "m_per_rad re-estimated by least squares on the binned innovations, or golden section on a model re-run"
+    gain_metric = "RMSE of ay, steer and roll-rate innovations on held-out laps"
+
+
+@register
+class TyreLateralGrip(_ObserverCause):
+    name = "tyre_lateral_grip"
+    summary = "a tyre's lateral grip differs (MF 6.2 LMUY, LKY scaled)"
+    signature = ("steering angle vs roll error (Fig. 5.14): steer innovation binned against roll and lateral "
+                 "acceleration; front vs rear from the sign of the steer error and the yaw-rate innovation")
+    extension = ("lateral-force scale re-fitted by golden section on the weighted steering and suspension error "
+                 "(5.4.1: bracket 0.5-1.5 x, tolerance 0.05, 6 passes; fitting.golden_section / tune_parameters)")
+    gain_metric = "weighted RMSE of steering and suspension on held-out laps (Fig. 5.16)"
+
+
+@register
+class MassOffset(_ObserverCause):
+    name = "mass_offset"
+    summary = "extra mass on the main frame"
+    signature = "mean suspension innovations (fork, rear) on straights plus the speed innovation under drive"
+    extension = "added kg and its x, z by least squares on the static load split and the longitudinal dynamics"
+    gain_metric = "RMSE of fork, rear stroke and speed innovations on held-out laps"
+
+
+@register
+class BrakeGain(_ObserverCause):
+    name = "brake_gain"
+    summary = "brake torque per bar differs (pads, disc temperature)"
+    signature = "speed/wheel innovations under braking regressed on each brake pressure"
+    extension = "per-wheel brake torque scale by least squares on the braking segments"
+    gain_metric = "RMSE of wheel-speed and speed innovations in held-out braking zones"
+
+
+def list_causes() -> str:
+    return "\n\n".join(c.describe() for c in REGISTRY.values()) + "\n"
+
+
+def log_only_causes() -> list[Cause]:
+    return [c for c in REGISTRY.values() if "log" in c.source]

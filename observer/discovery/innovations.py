@@ -1,0 +1,283 @@
+"""The observer hook: model-residual-based causes scored on the observer's innovations.
+
+=====================================================================================================
+OBSERVER HOOK (for the observer engineer, issue 7)
+-----------------------------------------------------------------------------------------------------
+Provide, in module ``observer.estimate`` (or register one with :func:`register_provider`), a function
+
+    innovations_for_discovery(log_columns: dict[str, np.ndarray], config_path: str | None) -> Innovations
+
+that runs the observer offline over one measured log (the same run as ``motobs estimate``) and returns
+an :class:`Innovations` on the log's time base. Channels are named and scaled as the LOG's columns
+(``wx_radps``, ``wheel_front_radps``, ``fork_mm``, ``rear_stroke_mm``, ``steer_stroke_mm``, ...): convert
+q1, q2, steer, wheel speeds to the logged units at the observer's output (C-matrix) boundary so that
+an offset comes out in mm and a bias in rad/s. ``rerun(params)`` re-runs the model with changed
+physical parameters (keys: the simulator's effect parameters, e.g. {"tyre_lateral_grip.front.scale":
+1.1} or MF names {"front.PDY1": 1.67}) and returns new Innovations; it is what the golden-section
+refits (5.4.1) call. It may be None; then the physical-parameter causes report their signature only.
+=====================================================================================================
+
+Linear innovation causes (fitted here, by least squares, one regressor per channel):
+    gyro_bias              nu_w        = b                      regressor 1            radps = b
+    stroke_sensor_offset   nu_stroke   = c                      regressor 1            mm = c
+    wheel_radius_error     nu_omega    = omega_hat (1/s - 1)    regressor omega_hat    scale = 1/(1 + beta)
+    channel_delay          nu_y        = -tau d(y_hat)/dt       regressor -y_hat'      s = tau (refined by CCF)
+Score: generalised likelihood ratio on training samples thinned to ~20 Hz (n_eff log RSS0/RSS1, ~chi2(1)
+under H0), gate 9 (3 sigma); held-out errors before/after = nu and nu - X beta.
+
+Physical-parameter causes (need ``rerun``): tyre_lateral_grip, rider_lean, mass_offset, brake_gain,
+road_grade, aero_drag / headwind on lap data. Signature gates (PHYSICAL_SIGNATURES) pick which to refit;
+:func:`refit_by_golden_section` does the 5.4.1 search on the weighted training error and returns a
+Candidate whose held-out errors come from the refitted run.
+"""
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from observer.discovery.causes import Candidate
+from observer.discovery.context import Context, LogContext
+from observer.discovery.fitting import golden_section
+from observer.discovery.residuals import bin_by, estimate_delay_s
+
+PROVIDER_MODULE = "observer.estimate"
+PROVIDER_FUNCTION = "innovations_for_discovery"
+_PROVIDER: Callable | None = None
+
+
+@dataclass
+class Innovations:
+    """What the observer exports for discovery, per log (module docstring)."""
+
+    t_s: np.ndarray
+    nu: dict[str, np.ndarray]                  # measured - predicted, log channel names and units
+    predicted: dict[str, np.ndarray]           # predicted measurement, same keys
+    variance: dict[str, np.ndarray] = field(default_factory=dict)   # innovation variance S_kk
+    nis: np.ndarray | None = None              # full-vector NIS per step
+    nis_dof: int = 0
+    estimates: dict[str, np.ndarray] = field(default_factory=dict)  # speed_mps, roll_rad, ... (issue 6 names)
+    rerun: Callable[[dict], "Innovations"] | None = None
+
+
+def register_provider(fn: Callable) -> None:
+    """Install the function that produces Innovations for a log (tests, or the observer at import)."""
+    global _PROVIDER
+    _PROVIDER = fn
+
+
+def _provider() -> Callable | None:
+    if _PROVIDER is not None:
+        return _PROVIDER
+    try:
+        mod = importlib.import_module(PROVIDER_MODULE)
+    except ImportError:
+        return None
+    return getattr(mod, PROVIDER_FUNCTION, None)
+
+
+def attach_innovations(ctx: Context, config_path: str | None = None) -> list[str]:
+    """Fill LogContext.innovations from the provider; returns notes for the report."""
+    fn = _provider()
+    if fn is None:
+        return [f"observer innovations unavailable ({PROVIDER_MODULE}.{PROVIDER_FUNCTION} not found): "
+                "log-only causes scored; observer-based causes not assessed"]
+    notes = []
+    for lc in ctx.logs:
+        try:
+            lc.innovations = fn(dict(lc.log.columns), config_path)
+        except Exception as exc:   # the observer failing on a log must not hide the log-only findings
+            notes.append(f"{lc.log.source}: observer run failed ({type(exc).__name__}: {exc}); log-only causes only")
+    return notes
+
+
+# ----------------------------------------------------------------------------- linear innovation causes
+GYROS = {"wx_radps": "x", "wy_radps": "y", "wz_radps": "z"}
+STROKES = ("fork_mm", "rear_stroke_mm", "steer_stroke_mm")
+WHEELS = {"wheel_front_radps": "front", "wheel_rear_radps": "rear"}
+
+
+def _glr(nu: np.ndarray, X: np.ndarray, thin: int) -> tuple[np.ndarray, float]:
+    """LS coefficients of nu on X and the GLR statistic on thinned samples."""
+    beta, *_ = np.linalg.lstsq(X, nu, rcond=None)
+    r1 = nu - X @ beta
+    rss0 = float(np.sum(nu[::thin] ** 2))
+    rss1 = float(np.sum(r1[::thin] ** 2))
+    n = len(nu[::thin])
+    return beta, (n * np.log(rss0 / rss1) if rss1 > 0 and rss0 > 0 else 0.0)
+
+
+def _linear(ctx: Context, cause: str, channel: str, regressor: Callable[[LogContext], np.ndarray],
+            params: Callable[[np.ndarray], dict], practical: Callable[[dict], bool], unit: str) -> Candidate | None:
+    tr_nu, tr_x, parts = [], [], []
+    for lc in ctx.logs:
+        inn = lc.innovations
+        if inn is None or channel not in inn.nu:
+            continue
+        x = regressor(lc)
+        ok = np.isfinite(inn.nu[channel]) & np.isfinite(x)
+        m = lc.train & ok
+        tr_nu.append(inn.nu[channel][m])
+        tr_x.append(x[m])
+    if not tr_nu or sum(len(v) for v in tr_nu) < 100:
+        return None
+    nu, x = np.concatenate(tr_nu), np.concatenate(tr_x)
+    thin = max(1, int(round(ctx.logs[0].fs_hz / 20.0)))
+    beta, score = _glr(nu, x[:, None], thin)
+    if score < 9.0:
+        return None
+    p = params(beta)
+    for lc in ctx.logs:
+        inn = lc.innovations
+        if inn is None or channel not in inn.nu:
+            continue
+        xr = regressor(lc)
+        m = lc.held & np.isfinite(inn.nu[channel]) & np.isfinite(xr)
+        e = inn.nu[channel][m]
+        parts.append((e, e - xr[m] * beta[0], lc.block[m]))
+    from observer.discovery.causes import _pool
+    eb, ea, blk = _pool(parts)
+    return Candidate(cause, p, f"innovation of {channel} explained by {cause} (GLR {score:.0f} on training laps)",
+                     [channel], float(score), practical(p), eb, ea, blk, group=f"innovation:{channel}", unit=unit)
+
+
+def _ones(lc):
+    return np.ones(lc.log.n)
+
+
+def innovation_candidates(ctx: Context, only: list[str] | None = None) -> list[Candidate]:
+    """All linear innovation causes for every log channel the observer predicts."""
+    if not any(lc.innovations is not None for lc in ctx.logs):
+        return []
+    pr = ctx.settings.practical
+    out: list[Candidate] = []
+
+    def want(name):
+        return only is None or name in only
+
+    for ch, axis in GYROS.items():
+        if want("gyro_bias"):
+            c = _linear(ctx, "gyro_bias", ch, _ones, lambda b, a=axis: {"axis": a, "radps": float(b[0])},
+                        lambda p: abs(p["radps"]) >= pr.gyro_bias_radps, "rad/s")
+            out += [c] if c else []
+    for ch in STROKES:
+        if want("stroke_sensor_offset"):
+            c = _linear(ctx, "stroke_sensor_offset", ch, _ones, lambda b, c_=ch: {"channel": c_, "mm": float(b[0])},
+                        lambda p: abs(p["mm"]) >= pr.stroke_offset_mm, "mm")
+            out += [c] if c else []
+    for ch, wheel in WHEELS.items():
+        if want("wheel_radius_error"):
+            c = _linear(ctx, "wheel_radius_error", ch, lambda lc, c_=ch: lc.innovations.predicted[c_],
+                        lambda b, w=wheel: {"wheel": w, "scale": float(1.0 / (1.0 + b[0]))},
+                        lambda p: abs(p["scale"] - 1) >= pr.wheel_radius_scale, "rad/s")
+            out += [c] if c else []
+    if want("channel_delay"):
+        chans = sorted({ch for lc in ctx.logs if lc.innovations is not None for ch in lc.innovations.nu})
+        for ch in chans:
+            c = _linear(ctx, "channel_delay", ch, lambda lc, c_=ch: -_ddt(lc.innovations.predicted[c_], lc.fs_hz),
+                        lambda b, c_=ch: {"channel": c_, "s": float(b[0])},
+                        lambda p: p["s"] >= pr.delay_s, "")
+            if c:
+                c.parameters["s"] = _refine_delay(ctx, ch, c.parameters["s"])
+                out.append(c)
+    return out
+
+
+def _ddt(y: np.ndarray, fs: float) -> np.ndarray:
+    return np.gradient(np.asarray(y, float)) * fs
+
+
+def _refine_delay(ctx: Context, ch: str, tau0: float) -> float:
+    """Delay between predicted and measured channel by cross-correlation (sub-sample), training laps."""
+    ests = []
+    for lc in ctx.logs:
+        inn = lc.innovations
+        if inn is None or ch not in inn.nu:
+            continue
+        y_hat = inn.predicted[ch]
+        y = y_hat + inn.nu[ch]
+        m = lc.train
+        a = np.where(m, y_hat - y_hat[m].mean(), 0.0)
+        b = np.where(m, y - y[m].mean(), 0.0)
+        d, rho = estimate_delay_s(a, b, lc.fs_hz, max(2 * abs(tau0), 0.05))
+        if rho > 0.3:
+            ests.append(d)
+    return float(np.median(ests)) if ests else tau0
+
+
+# ----------------------------------------------------------------------------- physical-parameter refits
+#: cause -> (innovation channel, estimate used to bin it): the binned dependence that gates a refit
+PHYSICAL_SIGNATURES: dict[str, tuple[str, str]] = {
+    "tyre_lateral_grip": ("steer_stroke_mm", "roll_rad"),     # Fig. 5.14: steering error vs roll
+    "rider_lean": ("ay_mps2", "roll_rad"),
+    "aero_drag": ("wheel_rear_radps", "speed_mps"),
+    "headwind": ("wheel_rear_radps", "speed_mps"),
+    "brake_gain": ("wheel_front_radps", "speed_mps"),
+    "mass_offset": ("fork_mm", "speed_mps"),
+}
+
+
+def physical_signature(ctx: Context, cause: str) -> tuple[float, float] | None:
+    """(F statistic, p) of the cause's innovation channel binned against its estimate on training laps."""
+    ch, by = PHYSICAL_SIGNATURES[cause]
+    xs, bs = [], []
+    for lc in ctx.logs:
+        inn = lc.innovations
+        if inn is None or ch not in inn.nu or by not in inn.estimates:
+            continue
+        xs.append(inn.nu[ch][lc.train])
+        bs.append(inn.estimates[by][lc.train])
+    if not xs:
+        return None
+    thin = max(1, int(round(ctx.logs[0].fs_hz / 20.0)))
+    b = bin_by(np.concatenate(xs), np.concatenate(bs), 12, decimate=thin)
+    return b.f_stat, b.p_value
+
+
+def refit_by_golden_section(ctx: Context, cause: str, key: str, initial: float, channels: dict[str, float],
+                            *, rel_lo: float = 0.5, rel_hi: float = 1.5, tol: float = 0.05, passes: int = 6,
+                            params_out: Callable[[float], dict] | None = None,
+                            practical: Callable[[float], bool] | None = None) -> Candidate | None:
+    """5.4.1 on the observer: minimise the weighted RMS innovation of ``channels`` ({channel: weight},
+    e.g. steering and both suspensions) over the training laps by golden section in parameter ``key``
+    (bracket rel_lo..rel_hi x initial, tolerance tol x |initial|, ``passes`` passes), then compare the
+    held-out innovations of the nominal and refitted runs."""
+    lcs = [lc for lc in ctx.logs if lc.innovations is not None and lc.innovations.rerun is not None]
+    if not lcs:
+        return None
+
+    def weighted(innov_by_log, mask_attr):
+        tot = 0.0
+        for lc, inn in innov_by_log:
+            m = getattr(lc, mask_attr)
+            for ch, w in channels.items():
+                if ch in inn.nu:
+                    e = inn.nu[ch][m]
+                    s = np.sqrt(np.mean(lc.innovations.nu[ch][m] ** 2)) or 1.0   # normalise by nominal RMS
+                    tot += w * float(np.mean(e ** 2)) / s ** 2
+        return tot
+
+    runs: dict[float, list] = {}
+
+    def run(v):
+        if v not in runs:
+            runs[v] = [(lc, lc.innovations.rerun({key: v})) for lc in lcs]
+        return runs[v]
+
+    lo, hi = sorted((rel_lo * initial, rel_hi * initial))
+    res = golden_section(lambda v: weighted(run(v), "train"), lo, hi, tol=tol * abs(initial), passes=passes)
+    best = run(res.x)
+    parts = []
+    for (lc, inn) in best:
+        for ch in channels:
+            if ch in inn.nu:
+                m = lc.held
+                parts.append((lc.innovations.nu[ch][m], inn.nu[ch][m], lc.block[m]))
+    from observer.discovery.causes import _pool
+    eb, ea, blk = _pool(parts)
+    p = params_out(res.x) if params_out else {key: res.x}
+    return Candidate(cause, p, f"{key} refitted by golden section ({res.passes} passes, {res.evaluations} model runs): "
+                     f"{initial:g} -> {res.x:.4g}", list(channels), float(weighted(run(initial), 'train') - res.fx),
+                     practical(res.x) if practical else True, eb, ea, blk, group=cause)

@@ -1,0 +1,143 @@
+"""Synthetic logs for the discovery tests: a stadium circuit ridden at a repeating speed profile,
+seen through simple sensor models, with effects planted in the data by the tests themselves.
+
+Not the project's simulator (firmware_sim): a kinematic point-mass rider on a known path, enough to
+give every channel the structure the log-only causes look for (laps, straights, corners, rpm through
+the gears, pulse-timed wheel speeds, 10 Hz GPS).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from observer.discovery.logdata import LogData
+from observer.discovery.laps import EARTH_RADIUS_M
+
+FS = 800.0
+G = 9.81
+R_FRONT = 0.3032
+R_REAR = 0.3204
+LAT0, LON0 = 54.63, -6.15   # Nutts Corner, roughly
+
+
+def stadium(straight_m=400.0, radius_m=60.0, n=20000):
+    """Closed counter-clockwise path from segments (length, curvature): a straight, a semicircle of
+    radius R, the back straight, then a "squared" end of two quarter arcs of radius R/2 joined by a
+    straight of R (so the lap does not repeat every half lap). Returns (s, x, y, curvature, length)
+    on a uniform arc-length grid starting mid-way along the first straight."""
+    L, R = straight_m, radius_m
+    r = R / 2
+    segs = [(L / 2, 0.0), (np.pi * R, 1 / R), (L, 0.0), (np.pi / 2 * r, 1 / r), (2 * R - 2 * r, 0.0),
+            (np.pi / 2 * r, 1 / r), (L / 2, 0.0)]
+    per = sum(a for a, _ in segs)
+    s = np.linspace(0, per, n, endpoint=False)
+    ends = np.cumsum([a for a, _ in segs])
+    k = np.array([segs[int(np.searchsorted(ends, si, side="right"))][1] for si in s])
+    ds = per / n
+    head = np.concatenate([[0.0], np.cumsum(k[:-1] * ds)])
+    x = np.concatenate([[0.0], np.cumsum(np.cos(head[:-1]) * ds)])
+    y = -R + np.concatenate([[0.0], np.cumsum(np.sin(head[:-1]) * ds)])
+    return s, x, y, k, per
+
+
+def make_lap_log(n_laps=5.0, seed=0, start_frac=0.0, gps_noise_m=0.3, v_straight=40.0, v_corner=22.0,
+                 front_scale=1.0, rear_scale=1.0, gyro_bias=(0.0, 0.0, 0.0), delays_s=None,
+                 vib=None, steer_offset_mm=0.0, lap_jitter=0.01):
+    """A log of n_laps around the stadium (see module docstring). Effects:
+    front_scale/rear_scale: effective rolling radius = nominal * scale (wheel reads v / (R scale));
+    gyro_bias: added to wx, wy, wz; delays_s: {channel: delay}; vib: {channel: (a05, a1)} amplitudes at
+    10,000 rpm of orders 0.5 and 1, scaling with (rpm/10000)^2; steer_offset_mm added to steer_stroke_mm."""
+    rng = np.random.default_rng(seed)
+    s_path, xp, yp, kp, per = stadium()
+    # speed profile against distance: fast on straights, slow in corners, smooth transitions
+    kk = np.convolve(np.r_[kp[-2000:], kp, kp[:2000]], np.ones(2001) / 2001, mode="same")[2000:-2000]
+    v_of_s = v_straight - (v_straight - v_corner) * kk / kk.max()
+    # the second corner is taken slower, so the lap does not repeat every half lap
+    second = (s_path > per / 2).astype(float)
+    v_of_s *= 1.0 - 0.2 * np.convolve(np.r_[second[-2000:], second, second[:2000]], np.ones(2001) / 2001,
+                                      mode="same")[2000:-2000] * kk / kk.max()
+    total = per * n_laps
+    dt = 1 / FS
+    # t(s) = int ds / v(s) on a fine distance grid, then invert onto the uniform 800 Hz time base
+    jit = 1.0 + lap_jitter * rng.standard_normal(int(n_laps) + 3)
+    s_fine = start_frac * per + np.arange(0.0, total + 1.0, 0.05)
+    v_fine = np.interp(s_fine % per, s_path, v_of_s) * jit[((s_fine - start_frac * per) // per).astype(int)]
+    t_fine = np.concatenate([[0.0], np.cumsum(0.05 / (0.5 * (v_fine[1:] + v_fine[:-1])))])
+    t = np.arange(0.0, t_fine[-1], dt)
+    sd = np.interp(t, t_fine, s_fine)
+    n = len(t)
+    u = sd % per
+    x = np.interp(u, s_path, xp)
+    y = np.interp(u, s_path, yp)
+    curv = np.interp(u, s_path, kp)
+    v = np.gradient(sd, t)
+    a_long = np.gradient(v, t)
+    yaw_rate = v * curv
+    roll = np.arctan(v * yaw_rate / G)    # ISO: left turn (yaw rate > 0) leans left: roll < 0
+    roll = -roll
+    # rpm: gears by speed, 2nd..5th, rpm = v / R_rear * overall ratio
+    ratios = np.array([0.0, 32 / 12, 31 / 16, 29 / 18, 31 / 22, 29 / 23]) * (76 / 36) * (42 / 14)
+    gear = np.clip(np.digitize(v, [0, 18, 26, 33, 40]), 2, 5).astype(float)
+    w_rear_true = v / R_REAR
+    rpm = w_rear_true * ratios[gear.astype(int)] * 60 / (2 * np.pi)
+    shaft_rpm = w_rear_true * (42 / 14) * 60 / (2 * np.pi)
+    # IMU: body rates for a rolled bike (x roll rate, y = yaw rate * -sin(roll), z = yaw rate * cos(roll))
+    roll_rate = np.gradient(roll, t)
+    wx = roll_rate + 0.002 * rng.standard_normal(n)
+    wy = yaw_rate * np.sin(roll) + 0.002 * rng.standard_normal(n)
+    wz = yaw_rate * np.cos(roll) + 0.002 * rng.standard_normal(n)
+    ax = a_long + 0.05 * rng.standard_normal(n)
+    ay = 0.05 * rng.standard_normal(n)
+    az = np.sqrt(G**2 + (v * yaw_rate) ** 2) + 0.05 * rng.standard_normal(n)
+    cols = {"t_s": t, "rpm": rpm, "throttle_pct": np.clip(50 + 10 * a_long, 0, 100), "gear": gear,
+            "ax_mps2": ax, "ay_mps2": ay, "az_mps2": az, "wx_radps": wx, "wy_radps": wy, "wz_radps": wz,
+            "fork_mm": 40 + 2 * rng.standard_normal(n), "rear_stroke_mm": 20 + rng.standard_normal(n),
+            "steer_stroke_mm": 0.3 * curv * 60 + 0.1 * rng.standard_normal(n) + steer_offset_mm,
+            "brake_front_bar": np.clip(-5 * a_long, 0, None), "brake_rear_bar": np.zeros(n),
+            "shaft_rpm": shaft_rpm}
+    cols["wheel_front_radps"] = pulse_timed(t, v / (R_FRONT * front_scale), 6)
+    cols["wheel_rear_radps"] = pulse_timed(t, v / (R_REAR * rear_scale), 4)
+    # GPS at 10 Hz, held
+    east, north = x + gps_noise_m * rng.standard_normal(n), y + gps_noise_m * rng.standard_normal(n)
+    lat = LAT0 + np.degrees(north / EARTH_RADIUS_M)
+    lon = LON0 + np.degrees(east / (EARTH_RADIUS_M * np.cos(np.radians(LAT0))))
+    hold = (np.arange(n) // 80) * 80
+    cols["gps_lat_deg"] = lat[hold]
+    cols["gps_lon_deg"] = lon[hold]
+    cols["gps_speed_mps"] = v[hold]
+    for i, b in enumerate(gyro_bias):
+        cols[("wx_radps", "wy_radps", "wz_radps")[i]] = cols[("wx_radps", "wy_radps", "wz_radps")[i]] + b
+    if vib:
+        th = np.cumsum(2 * np.pi * rpm / 60) * dt
+        for ch, (a05, a1) in vib.items():
+            gain = (rpm / 10000.0) ** 2
+            cols[ch] = cols[ch] + gain * (a05 * np.cos(0.5 * th + 0.3) + a1 * np.cos(th + 1.1))
+    for ch, d in (delays_s or {}).items():
+        cols[ch] = np.interp(t - d, t, cols[ch])
+    truth = {"s_m": sd, "lap_length_m": per, "t_cross": _crossings(t, sd, per, start_frac), "v": v,
+             "yaw_rate": yaw_rate}
+    return LogData(cols, source=f"synthetic(seed={seed})"), truth
+
+
+def pulse_timed(t, w_radps, pulses_per_rev):
+    """Wheel speed as a pulse-timing sensor reports it: at each pulse, 2 pi / N / (time since the last
+    pulse), held until the next pulse."""
+    ang = np.concatenate([[0.0], np.cumsum(0.5 * (w_radps[1:] + w_radps[:-1]) * np.diff(t))])
+    step = 2 * np.pi / pulses_per_rev
+    k = np.floor(ang / step)
+    edges = np.flatnonzero(np.diff(k) > 0) + 1
+    # interpolated pulse times
+    tp = t[edges - 1] + (k[edges] * step - ang[edges - 1]) / np.maximum(ang[edges] - ang[edges - 1], 1e-12) * (t[edges] - t[edges - 1])
+    out = np.zeros_like(t)
+    for j in range(1, len(edges)):
+        i0 = edges[j]
+        i1 = edges[j + 1] if j + 1 < len(edges) else len(t)
+        out[i0:i1] = step / (tp[j] - tp[j - 1])
+    out[: edges[1] if len(edges) > 1 else len(t)] = w_radps[0]
+    return out
+
+
+def _crossings(t, sd, per, start_frac):
+    """Times at which the distance passes a multiple of the lap length measured from the start point."""
+    s0 = sd[0]
+    k = np.arange(1, int((sd[-1] - s0) // per) + 1)
+    return np.interp(s0 + k * per, sd, t)

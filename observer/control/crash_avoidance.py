@@ -16,11 +16,15 @@ from observer.control.tc import TractionControl
 
 @dataclass
 class CrashAvoidanceOutput:
-    slip_front: float
-    slip_rear: float
+    """Field names are the observer's estimate names (observer/api.py ESTIMATE_NAMES)."""
+    slip_ratio_front: float
+    slip_ratio_rear: float
     tc_torque_reduction_nm: float
     abs_front_factor: float
     abs_rear_factor: float
+
+    def as_estimates(self) -> dict[str, float]:
+        return dict(self.__dict__)
 
 
 class CrashAvoidance:

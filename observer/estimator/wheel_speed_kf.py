@@ -44,9 +44,11 @@ Two implementations over the same maths:
 They agree to 1e-9 (tests/observer/test_wheel_speed_kf.py). The 800 Hz runtime uses the numba one:
 filterpy spends its time in Python and small-array numpy overhead (predict + 2 updates,
 deepcopy of z, matrix inverse through np.linalg), several times the ~20 us budget of the whole
-observer step. Measured (``motobs bench --only estimator``, this machine, 2026-12-12): filterpy
-60 us/step; numba 0.64 us/step called from Python, 0.09 us/step inside a numba loop (the assembled
-step calls ``wheel_kf_step`` from its own @njit code). filterpy stays as the reference
+observer step. Measured (``motobs bench --only estimator``, this 2-core machine under other
+engineers' load, 2026-12-12): filterpy 27-60 us/step; numba 0.6-1.6 us/step called from Python,
+0.1-0.3 us/step inside a numba loop, and all of this package's cores chained (KF, slips, TC, both
+ABS, steering correction, rider-CoM test) 0.36 us/step (``observer_components_step_us``): the
+assembled step calls ``wheel_kf_step`` from its own @njit code. filterpy stays as the reference
 implementation the numba one is tested against.
 """
 from __future__ import annotations

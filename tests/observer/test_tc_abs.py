@@ -56,7 +56,7 @@ def test_abs_disabled_near_full_fork_extension():
     r = 0.3
     # front wheel under-rotating by 20 % with the fork near full extension (wheelie): no ABS
     out = ca.step(0.8 * 20 / r, 20 / r, r, r, 20.0, 20.0, 0.0, q1_full - 0.5 * margin)
-    assert out.slip_front == pytest.approx(-0.2)
+    assert out.slip_ratio_front == pytest.approx(-0.2)
     assert out.abs_front_factor == 1.0 and ca.abs_front.disabled and not ca.abs_front.active
     # same slip with the fork compressed (braking): ABS acts
     out = ca.step(0.8 * 20 / r, 20 / r, r, r, 20.0, 20.0, 0.0, q1_full - 0.04)
@@ -104,9 +104,11 @@ def test_tc_in_the_crash_avoidance_loop_reduces_torque_on_wheelspin():
     ca = CrashAvoidance.from_config()
     r = 0.31
     out = ca.step(30 / 0.3, 1.3 * 30 / r, 0.3, r, 30.0, 30.0, math.radians(40), 0.07)
-    assert out.slip_rear == pytest.approx(0.3)
+    assert out.slip_ratio_rear == pytest.approx(0.3)
     assert out.tc_torque_reduction_nm > 0 and ca.tc.active
     assert out.abs_rear_factor == 1.0 and out.abs_front_factor == 1.0
+    from observer.api import ESTIMATE_NAMES
+    assert set(out.as_estimates()) <= set(ESTIMATE_NAMES)
 
 
 def test_bad_config_names_key(tmp_path):

@@ -246,11 +246,14 @@ class Daemon:
         st = self.stats
         t0 = time.perf_counter()
         try:
-            est = self.core.step(sample)
+            result = self.core.step(sample)
+            if not isinstance(result, dict):
+                raise TypeError(f"step() returned {type(result).__name__}, expected a dict of estimates")
+            est = dict(result)
         except Exception as exc:
             st.core_errors += 1
             self._fault("fault_core_error")
-            self._rlog("core_error", f"observer core raised at t={sample.t_s:.6f}: {exc!r}")
+            self._rlog("core_error", f"observer core failed at t={sample.t_s:.6f}: {exc!r}")
             est = {}
         step = time.perf_counter() - t0
         self._max_step_us = max(self._max_step_us, step * 1e6)

@@ -43,7 +43,7 @@ Two implementations over the same maths:
 - ``WheelSpeedKF``: scalar numba code, one @njit call per step, no allocation.
 They agree to 1e-9 (tests/observer/test_wheel_speed_kf.py). The 800 Hz runtime uses the numba one:
 filterpy spends its time in Python and small-array numpy overhead (predict + 2 updates,
-deepcopy of z, matrix inverse through np.linalg), several times the ~20 us budget of the whole
+deepcopy of z, matrix inverse through np.linalg): on its own more than the ~20 us budget of the whole
 observer step. Measured (``motobs bench --only estimator``, this 2-core machine under other
 engineers' load, 2026-12-12): filterpy 27-60 us/step; numba 0.6-1.6 us/step called from Python,
 0.1-0.3 us/step inside a numba loop, and all of this package's cores chained (KF, slips, TC, both

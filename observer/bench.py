@@ -16,6 +16,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "observer.tyre.bench",       # tyre_eval_us (scalar, both tyres), tyre_eval_vec_us_per_point
     "observer.estimator.bench",  # wheel-speed KF numba vs filterpy, TC/ABS, gyro correction, rider CoM
     "observer.io.bench_io",      # frame codec, tick assembly, daemon per tick, realtime factor, latency p99
+    "observer.model.scheduled",  # model_step_us (scheduled 800 Hz step), model_nonlinear_kf_us, _udot_us
 )
 
 

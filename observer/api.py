@@ -29,7 +29,7 @@ ESTIMATE_NAMES: tuple[str, ...] = (
 FLAG_MISSING_FRAME = 1 << 0   # a fast frame of this tick never arrived; its channels are not fresh
 FLAG_LATE_FRAME = 1 << 1      # a frame of this tick arrived later than tick.late_after_s
 FLAG_TICK_GAP = 1 << 2        # one or more ticks before this one were lost (tick index jumped)
-FLAG_OUT_OF_RANGE = 1 << 3    # a decoded value is outside channels.yaml [min, max]; not fresh
+FLAG_OUT_OF_RANGE = 1 << 3    # a decoded value was outside channels.yaml [min, max]: not used, held, not fresh
 FLAG_NAMES: dict[int, str] = {FLAG_MISSING_FRAME: "missing_frame", FLAG_LATE_FRAME: "late_frame",
                               FLAG_TICK_GAP: "tick_gap", FLAG_OUT_OF_RANGE: "out_of_range"}
 
@@ -41,7 +41,8 @@ class Sample:
     t_s:    logger sample time [s] (from the tick frame; the CSV's t_s)
     tick:   tick index since the first tick seen (t_s - t_first) / period, rounded; jumps on lost ticks
     values: float64 array of every channel in configs/channels.yaml order (SI / unit in name).
-            A channel that is not fresh holds its last received value (NaN before the first one).
+            A channel that is not fresh holds its last good value (NaN before the first one):
+            missing frames and out-of-range values are never used, never interpolated.
     fresh:  bool array, True where the value was received in this tick (slow channels: only on
             the tick their frame arrived)
     flags:  bitfield of FLAG_* above

@@ -16,7 +16,9 @@ frame, then the four fast frames, in ID order. The receiver:
   arrive in (or the next one, if between ticks).
 
 Never invented: a sample whose frame is missing keeps the last received values for those channels,
-marks them not fresh and sets FLAG_MISSING_FRAME. Unknown IDs, wrong DLC, decode errors and values
+marks them not fresh and sets FLAG_MISSING_FRAME. A value outside the channels.yaml range is not
+used either: the channel holds its last good value, is not fresh, and FLAG_OUT_OF_RANGE is set
+(the bad value is in the event log). So a non-fresh channel always holds its previous value. Unknown IDs, wrong DLC, decode errors and values
 outside channels.yaml ranges are counted (``AssemblyCounters``) and reported through ``on_event``;
 none of them stops the assembler.
 """
@@ -174,10 +176,10 @@ class TickAssembler:
     def _store(self, fid: int, codec, decoded, fresh: np.ndarray) -> None:
         idx = self._chan[fid]
         for j, v in zip(idx, decoded):
-            self.values[j] = v
             if self.lo[j] <= v <= self.hi[j]:
+                self.values[j] = v
                 fresh[j] = True
-            else:
+            else:  # keep the held value: a non-fresh channel always holds its last good value
                 fresh[j] = False
                 if self._open:
                     self._oor = True

@@ -105,6 +105,7 @@ def test_out_of_range_value(layout, messages):
     samples, c, _ = _run(layout, msgs)
     j = layout.channels.index["rpm"]
     assert samples[5].flags & FLAG_OUT_OF_RANGE and not samples[5].fresh[j]
+    assert samples[5].values[j] == samples[4].values[j]          # held, the bad value is not used
     assert c.out_of_range_by_channel == {"rpm": 1} and not samples[6].flags
 
 

@@ -177,7 +177,10 @@ class InnovationLog:
 
 @njit(cache=True)
 def running_nis_update(buf, state, value):
-    """Push value into ring buffer buf; state = [sum, count, head]. Returns the trailing mean."""
+    """Push value into ring buffer buf; state = [sum, count, head]. Returns the trailing mean.
+    A NaN (no new measurement, e.g. a held pulse-sensor sample) is not pushed."""
+    if value != value:
+        return state[0] / state[1] if state[1] > 0 else np.nan
     n = buf.shape[0]
     head = int(state[2])
     if state[1] >= n:

@@ -123,6 +123,8 @@ def test_running_nis_matches_trailing_mean():
     means = [r.update(v) for v in x]
     assert np.allclose(means, windowed_mean(x, 50))
     assert r.full and r.inside
+    m = r.mean
+    assert r.update(float("nan")) == m          # held samples carry no information: skipped
     for _ in range(50):
         r.update(10.0)
     assert not r.inside

@@ -28,7 +28,7 @@ from numba import njit
 
 from observer.config import ConfigNode
 from observer.forces.spring import S_MAX, SpringParams, spring_force_n
-from observer.forces.tables import check_table, interp1_linext
+from observer.forces.tables import check_damper_table, interp1_linext
 
 
 @dataclass(frozen=True)
@@ -41,10 +41,7 @@ class FrontSuspensionParams:
     def from_config(cls, node: ConfigNode) -> "FrontSuspensionParams":
         spring = SpringParams.from_config(node.child("spring"))
         damp = node.child("damping")
-        v, f = check_table(damp, "speed_mps", "force_n", min_points=3)
-        if np.any(f * v < 0) or np.any(np.diff(f) < 0):
-            raise damp.error("force_n", "a non-decreasing force with the sign of the speed (a damper)",
-                             f.tolist())
+        v, f = check_damper_table(damp)
         return cls(spring, v, f)
 
     @property

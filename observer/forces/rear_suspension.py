@@ -46,9 +46,9 @@ from numba import njit
 
 from observer.config import ConfigNode
 from observer.forces.spring import SpringParams, spring_force_n
-from observer.forces.tables import check_table, interp1_clamp, interp2_lin_x_clampy
+from observer.forces.tables import check_damper_table, interp1_clamp, interp2_lin_x_clampy
 
-N_Q2_GRID = 241          # tabulation points over the swing-arm range (4.5.1 vectors)
+N_Q2_GRID = 1201         # tabulation points over the swing-arm range (4.5.1 vectors)
 
 
 def _rot_y(p: np.ndarray, b: float) -> np.ndarray:
@@ -157,7 +157,7 @@ class StrokeSensor:
         """Inverse: swing-arm angle q2 (rad) from the sensor reading (mm from full extension)."""
         length = self.a_m - 1e-3 * np.asarray(sensor_mm, dtype=float)
         cos_t = (self.b_m ** 2 + self.c_m ** 2 - length ** 2) / (2 * self.b_m * self.c_m)
-        if np.any(np.abs(cos_t) > 1.0):
+        if np.any(length < abs(self.b_m - self.c_m)) or np.any(length > self.b_m + self.c_m):
             raise ValueError("rear stroke sensor reading outside the A/B/C triangle's range")
         return self.q2_full_extension_rad - (self.theta_ext_rad - np.arccos(cos_t))
 
@@ -193,10 +193,7 @@ class RearSuspensionParams:
             raise node.error("q2_full_extension_rad", f"an angle above the reference pose's q2 = "
                              f"{q2_ref_rad:.4f} rad (full extension puts the axle lowest)", q2_ext)
         damp = node.child("damping")
-        v, f = check_table(damp, "speed_mps", "force_n", min_points=3)
-        if np.any(f * v < 0) or np.any(np.diff(f) < 0):
-            raise damp.error("force_n", "a non-decreasing force with the sign of the speed (a damper)",
-                             f.tolist())
+        v, f = check_damper_table(damp)
         ss = node.child("stroke_sensor")
         sensor = StrokeSensor(ss.number("a_mm", gt=0) * 1e-3, ss.number("b_mm", gt=0) * 1e-3,
                               ss.number("c_mm", gt=0) * 1e-3, q2_ext)

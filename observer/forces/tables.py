@@ -93,3 +93,12 @@ def check_table(node, key_x: str, key_y: str, *, min_points: int = 2) -> tuple[n
     if ys.shape != xs.shape:
         raise node.error(key_y, f"{xs.shape[0]} values (one per '{key_x}' entry)", f"{ys.shape[0]} values")
     return np.ascontiguousarray(xs, dtype=np.float64), np.ascontiguousarray(ys, dtype=np.float64)
+
+
+def check_damper_table(node, key_v: str = "speed_mps", key_f: str = "force_n") -> tuple[np.ndarray, np.ndarray]:
+    """A damper curve: force with the sign of the speed, zero at zero speed, non-decreasing."""
+    v, f = check_table(node, key_v, key_f, min_points=3)
+    if np.any(f * v < 0) or np.any((v == 0) & (f != 0)) or np.any(np.diff(f) < 0):
+        raise node.error(key_f, "a damper curve: non-decreasing, with the sign of the speed, 0 at rest",
+                         f.tolist())
+    return v, f

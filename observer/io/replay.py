@@ -63,7 +63,7 @@ def encode_log(log: LogData, layout: LoggerLayout | None = None) -> ReplayPlan:
     tick_raw, sat = layout.tick.quantise(t[:, None])
     if sat.any():
         i = int(np.argmax(sat[:, 0]))
-        raise ValueError(f"{log.path}: t_s = {t[i]!r} (row {i + 2}) outside the logger time range "
+        raise ValueError(f"{log.path}:{i + 2}: t_s = {float(t[i])!r} outside the logger time range "
                          f"[0, {layout.tick.signals[0].raw_hi * 1e-5:.2f}] s of LOG_TICK")
     tick_payloads = layout.tick.pack_many(tick_raw)
     saturated: dict[str, int] = {}

@@ -132,3 +132,18 @@ def test_bad_dbc_names_file(tmp_path):
         load_dbc(p)
     with pytest.raises(DbcError, match="not found"):
         load_dbc(tmp_path / "none.dbc")
+
+
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+
+@settings(max_examples=200, deadline=None)
+@given(data=st.data())
+def test_decode_encode_within_half_a_step_property(data):
+    db = DbcCodec(logger_dbc_path())
+    codec = data.draw(st.sampled_from(db.codecs))
+    values = [data.draw(st.floats(s.raw_lo * s.scale + s.offset, s.raw_hi * s.scale + s.offset,
+                                  allow_nan=False)) for s in codec.signals]
+    got = codec.decode(codec.encode(values))
+    for s, v, g in zip(codec.signals, values, got):
+        assert abs(g - v) <= 0.5 * s.scale * (1 + 1e-9) + 1e-12

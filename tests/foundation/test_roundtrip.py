@@ -148,3 +148,25 @@ def test_pipeline_on_sample_and_daemon_failure(log_csv, log_data):
     with pytest.raises(RuntimeError, match="daemon thread failed") as exc:
         run_pipeline(log_csv, None, speed=None, on_sample=broken)
     assert isinstance(exc.value.__cause__, KeyError)
+
+
+def test_replay_cli_to_virtual_bus(log_csv, log_data, capsys):
+    import signal
+    old = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        assert main(["replay", str(log_csv), "--interface", "virtual", "--channel", "cli-replay", "--max"]) == 0
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
+    out = capsys.readouterr().out
+    n_frames = len(list(__import__("observer.io.replay", fromlist=["x"]).iter_messages(encode_log(log_data))))
+    assert f"sent {n_frames} frames, {log_data.n_rows} ticks" in out and "send errors 0" in out
+
+
+def test_replay_rejects_time_outside_the_tick_frame(tmp_path):
+    from observer.io.csvlog import write_log
+    from observer.io.synthetic import synthetic_log
+    p = tmp_path / "neg.csv"
+    write_log(p, synthetic_log(0.01, t0=-1.0))
+    with pytest.raises(ValueError, match=r"neg.csv:2: t_s = -1.0 outside the logger time range"):
+        encode_log(read_log(p))

@@ -57,6 +57,8 @@ shifting:
   min_time_between_shifts_s: 0.35
 
 controller:                      # closed loop (needs the plant; gains to be tuned against it)
+  update_rate_hz: 200.0          # the rider's command update rate (held between updates); far above
+                                 # a human's bandwidth, well below the plant's 1600 Hz
   roll_rate_limit_radps: 1.2     # set-point rate limit, thesis 7.4.2
   roll_filter_tau_s: 0.15        # first-order low pass after the rate limiter, thesis 7.4.2
   roll_kp_nm_per_rad: 60.0       # PID on roll error -> steering torque (initial, untuned)
@@ -78,3 +80,14 @@ variation:                       # lap-to-lap, seeded: a consistent professional
   brake_scale_sigma: 0.01        # relative sd of braking deceleration, per lap
   drive_scale_sigma: 0.01        # relative sd of drive acceleration, per lap
   line_offset_sigma_m: 0.15      # sd of a smooth lateral line offset (3 harmonics per lap)
+
+scenarios:                       # the non-lap scenarios of motobs simulate (thesis 6.7, 7.2, 7.4)
+  cruise_rpm: 10000.0            # gear choice at constant speed: the gear whose rpm is nearest this
+  straight:     {speed_mps: 20.0, duration_s: 10.0}
+  steady_turn:  {speed_mps: 20.0, roll_deg: 45.0, duration_s: 10.0}    # 7.4.1: 45 deg roll
+  roll_step:    {speed_mps: 20.0, roll_from_deg: 0.0, roll_to_deg: 50.0, step_time_s: 0.2,
+                 duration_s: 3.0}                                       # 7.4.2: 0 -> 50 deg at 20 m/s
+  coastdown_freewheel: {start_speed_mps: 51.0, end_speed_mps: 8.0, duration_s: 120.0}
+                                 # 6.7: clutch disengaged, similar road-speed range as the 4th-gear test
+  coastdown_4th: {gear: 4, start_rpm: 14000.0, end_rpm: 3000.0, duration_s: 120.0}
+                                 # 6.7: 4th gear, clutch engaged, throttle closed, 14,000 -> 3,000 rpm

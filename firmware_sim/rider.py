@@ -39,14 +39,20 @@ pressures through his brake-torque-per-bar estimate.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from observer.config import ConfigNode, config_path, load_yaml
+from firmware_sim.control import (Actuator, DriverCommand, RateLimitedLowPass, RiderObservation,
+                                  RollController, Shifter, SpeedController)
 from firmware_sim.drivetrain import Drivetrain, load_drivetrain
 from firmware_sim.track import Track
+
+__all__ = ["Rider", "RiderParams", "load_rider_params", "plan_speed_profile", "roll_target_rad", "SpeedProfile",
+           "Corner", "LapVariation", "lap_variations", "LimitModel", "DriverCommand", "RiderObservation",
+           "RateLimitedLowPass"]
 
 GRAVITY_MPS2 = 9.81  # the model's g input (Table 4.9); plant may pass its own
 
@@ -231,16 +237,41 @@ def plan_speed_profile(track: Track, params: RiderParams, variation: LapVariatio
     lim = LimitModel(params, variation, g)
     v_lat = np.minimum(np.sqrt(lim.a_lat_max / np.maximum(np.abs(kappa), 1e-9)), lim.v_cap)
     i0 = int(np.argmin(v_lat))
-    vf = v_lat.copy()
-    vb = v_lat.copy()
+    # tabulate the speed-dependent limits once (0.05 m/s grid), then scalar float loops
+    dv = 0.05
+    v_tab = np.arange(0.0, lim.v_cap + 2 * dv, dv)
+    drive_tab = (np.minimum(np.minimum(lim.engine_force_n(v_tab) / lim.mass * lim.drive_scale, lim.a_x_grip),
+                            lim.a_wheelie)).tolist()
+    drag_tab = (lim.drag_n(v_tab) / lim.mass).tolist()
+    n_tab = len(v_tab) - 1
+
+    def lookup(tab, v):
+        x = v / dv
+        i = min(int(x), n_tab - 1)
+        f = x - i
+        return tab[i] + f * (tab[i + 1] - tab[i])
+
+    a_lat, a_brk = lim.a_lat_max, lim.a_brake
+    kap = kappa.tolist()
+    vl = v_lat.tolist()
+    vf = list(vl)
+    vb = list(vl)
+
+    def ellipse(v, k):
+        u = v * v * abs(k) / a_lat
+        return (1.0 - u * u) ** 0.5 if u < 1.0 else 0.0
+
     for k in range(1, n + 1):          # forward (acceleration) pass around the loop
         i, j = (i0 + k - 1) % n, (i0 + k) % n
-        a = max(float(lim.accel(vf[i], kappa[i])), 0.0)
-        vf[j] = min(v_lat[j], np.sqrt(vf[i] ** 2 + 2 * ds * a))
+        v = vf[i]
+        a = max(lookup(drive_tab, v) * ellipse(v, kap[i]) - lookup(drag_tab, v), 0.0)
+        vf[j] = min(vl[j], (v * v + 2 * ds * a) ** 0.5)
     for k in range(1, n + 1):          # backward (braking) pass
         i, j = (i0 - k + 1) % n, (i0 - k) % n
-        a = float(lim.decel(vb[i], kappa[i]))
-        vb[j] = min(v_lat[j], np.sqrt(vb[i] ** 2 + 2 * ds * a))
+        v = vb[i]
+        a = a_brk * ellipse(v, kap[i]) + lookup(drag_tab, v)
+        vb[j] = min(vl[j], (v * v + 2 * ds * a) ** 0.5)
+    vf, vb = np.array(vf), np.array(vb)
     v = np.minimum(vf, vb)
     v = np.append(v, v[0])
     kap = np.append(kappa, kappa[0])
@@ -323,59 +354,12 @@ def find_corners(track: Track, prof: SpeedProfile, k_thresh: float) -> list[Corn
 # ---------------------------------------------------------------------------------------------
 # Closed loop
 # ---------------------------------------------------------------------------------------------
-@dataclass(frozen=True)
-class DriverCommand:
-    """What the rider does to the bike at one instant (plant input side)."""
-
-    throttle: float            # 0..1 throttle opening (the potentiometer reads this, 6.6.2)
-    brake_front_bar: float     # front master-cylinder pressure
-    brake_rear_bar: float
-    gear: int                  # 0 = neutral, 1..6
-    clutch: float              # lever pull 0 (engaged) .. 1 (disengaged)
-    steer_torque_nm: float     # about the steering axis, positive steers left (u_in[19], Table 4.9)
-
-
-@dataclass(frozen=True)
-class RiderObservation:
-    """What the rider perceives of the plant (the plant fills this each step)."""
-
-    t_s: float
-    x_m: float
-    y_m: float
-    yaw_rad: float             # heading of the bike, CCW from east (track frame)
-    speed_mps: float
-    roll_rad: float
-    roll_rate_radps: float
-    rpm: float
-
-
-class RateLimitedLowPass:
-    """Set-point shaping of 7.4.2: slew-rate limit then first-order low pass (forward Euler, exact
-    discretisation of the low pass: y += (1 - exp(-dt/tau)) (x - y))."""
-
-    def __init__(self, rate_limit: float, tau_s: float, y0: float = 0.0):
-        self.rate = rate_limit
-        self.tau = tau_s
-        self.limited = y0
-        self.y = y0
-
-    def step(self, x: float, dt: float) -> float:
-        d = np.clip(x - self.limited, -self.rate * dt, self.rate * dt)
-        self.limited += d
-        self.y += (1.0 - np.exp(-dt / self.tau)) * (self.limited - self.y)
-        return self.y
-
-
-@dataclass
-class _ShiftState:
-    gear: int
-    t_last_shift: float = -1e9
-    kind: str = ""             # '' | 'up' | 'down'
-    t_start: float = -1e9
-
-
 class Rider:
-    """Plans each lap, then gives a DriverCommand per plant step via ``command``."""
+    """Plans each lap, then gives a DriverCommand per plant step via ``command(t, obs)``.
+
+    The rider updates his commands at ``controller.update_rate_hz`` (a human's bandwidth is far below
+    that) and holds them in between, so calling ``command`` at the plant's 1600 Hz is cheap.
+    """
 
     def __init__(self, track: Track, params: RiderParams | None = None, seed: int = 0, n_laps: int = 1,
                  g: float = GRAVITY_MPS2):
@@ -387,123 +371,80 @@ class Rider:
         c = self.params.node.child("controller")
         self.c = {k: c.number(k) for k in c.keys()}
         sh = self.params.node.child("shifting")
-        self.sh = {k: sh.number(k) for k in sh.keys() if k != "min_gear"}
-        self.roll_shaper = RateLimitedLowPass(self.c["roll_rate_limit_radps"], self.c["roll_filter_tau_s"])
+        ve = self.params.node.child("vehicle_estimate")
+        self.h_com, self.rc = ve.number("com_height_m"), ve.number("tyre_crown_radius_m")
         self.lim = LimitModel(self.params, LapVariation(), g)
+        p0 = self.plans[0]
+        self.roll = RollController(self.c, float(p0.roll_rad[0]))
+        self.speed = SpeedController(self.c, self.lim.mass, self.lim.r_rear, self.lim.drag_n)
+        self.actuate = Actuator(self.c, self.params.drivetrain, self.lim.rpm_tab, self.lim.tq_tab, self.lim.eta)
+        self.shifter = Shifter({k: sh.number(k) for k in sh.keys() if k != "min_gear"},
+                               self.params.drivetrain.n_gears, int(p0.gear[0]), sh.integer("min_gear", ge=1))
+        self._period = 1.0 / self.c["update_rate_hz"]
+        self._t_update: float | None = None
+        self._held: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 0.0)   # throttle, bf, br, torque
         self._s_unwrapped: float | None = None
-        self._t_prev: float | None = None
-        self._roll_int = 0.0
-        self._roll_err_prev: float | None = None
-        self._speed_int = 0.0
-        self._shift = _ShiftState(int(self.plans[0].gear[0]))
+        self._ax_now = 0.0
 
     # -- planning accessors -------------------------------------------------------------------
     def plan(self, lap: int) -> SpeedProfile:
-        return self.plans[min(lap, len(self.plans) - 1)]
+        return self.plans[min(max(lap, 0), len(self.plans) - 1)]
 
     def lap_of(self, s_unwrapped: float) -> int:
         return int(np.floor((s_unwrapped - self.track.start_finish_s_m) / self.track.length_m))
 
+    @property
+    def lap(self) -> int:
+        return 0 if self._s_unwrapped is None else max(self.lap_of(self._s_unwrapped), 0)
+
+    @property
+    def distance_m(self) -> float:
+        return 0.0 if self._s_unwrapped is None else self._s_unwrapped
+
     def start_state(self) -> dict:
-        """Initial conditions the plant should start from: on the line, at the planned speed."""
+        """Initial conditions for the plant: on the start line, on the plan (speed, roll, gear)."""
         p = self.plans[0]
-        x, y = self.track.position(0.0)
-        return {"x_m": x, "y_m": y, "yaw_rad": self.track.heading(0.0), "speed_mps": float(p.v_mps[0]),
+        s = self.track.start_finish_s_m
+        x, y = self.track.position(s)
+        return {"x_m": x, "y_m": y, "yaw_rad": self.track.heading(s), "speed_mps": float(p.v_mps[0]),
                 "roll_rad": float(p.roll_rad[0]), "gear": int(p.gear[0])}
 
     # -- closed loop --------------------------------------------------------------------------
     def command(self, t: float, obs: RiderObservation) -> DriverCommand:
-        dt = 0.0 if self._t_prev is None else max(t - self._t_prev, 0.0)
-        self._t_prev = t
+        if self._t_update is None or t - self._t_update >= self._period - 1e-12:
+            dt = 0.0 if self._t_update is None else t - self._t_update
+            self._t_update = t
+            self._update(dt, obs)
+        throttle, bf, br, torque = self._held
+        throttle, clutch, gear = self.shifter.overlay(t, throttle)
+        return DriverCommand(throttle, bf, br, gear, clutch, torque)
+
+    def _update(self, dt: float, obs: RiderObservation) -> None:
         L = self.track.length_m
-        hint = None if self._s_unwrapped is None else np.mod(self._s_unwrapped, L)
-        s, e_y = self.track.project(obs.x_m, obs.y_m, s_hint=hint)
         if self._s_unwrapped is None:
+            s, e_y = self.track.project(obs.x_m, obs.y_m)
             self._s_unwrapped = s
         else:
-            ds = (s - np.mod(self._s_unwrapped, L) + L / 2) % L - L / 2
-            self._s_unwrapped += ds
-        lap = max(self.lap_of(self._s_unwrapped), 0)
+            s, e_y = self.track.project_near(obs.x_m, obs.y_m, self._s_unwrapped % L)
+            self._s_unwrapped += (s - self._s_unwrapped % L + L / 2) % L - L / 2
+        lap = self.lap
         plan = self.plan(lap)
         var = self.variations[min(lap, len(self.variations) - 1)]
-        e_y = e_y - float(var.line_offset_m(s, L))
-        e_psi = float((obs.yaw_rad - self.track.heading(s) + np.pi) % (2 * np.pi) - np.pi)
+        e_y -= float(var.line_offset_m(s, L))
+        e_psi = (obs.yaw_rad - self.track.heading(s) + np.pi) % (2 * np.pi) - np.pi
         s_prev = s + max(obs.speed_mps, 1.0) * self.c["preview_s"]
-        v_plan, ax_plan, _, kappa_prev = (float(a) for a in plan.at(s_prev, L))
-        v_now, ax_now, _, _ = (float(a) for a in plan.at(s, L))
-
-        # lateral: path-tracking curvature correction -> roll target -> shaping -> PID -> steer torque
-        kappa_cmd = kappa_prev - self.c["path_lateral_gain_per_m2"] * e_y - self.c["path_heading_gain_per_m"] * e_psi
-        ve = self.params.node.child("vehicle_estimate")
-        roll_ref = float(roll_target_rad(obs.speed_mps, kappa_cmd, ve.number("com_height_m"),
-                                         ve.number("tyre_crown_radius_m"), self.g))
-        roll_sp = self.roll_shaper.step(roll_ref, dt) if dt > 0 else self.roll_shaper.y
-        err = roll_sp - obs.roll_rad
-        self._roll_int += err * dt
-        torque = (self.c["roll_kp_nm_per_rad"] * err + self.c["roll_ki_nm_per_rad_s"] * self._roll_int
-                  - self.c["roll_kd_nm_per_radps"] * obs.roll_rate_radps)
-        lim = self.c["steer_torque_limit_nm"]
-        torque = float(np.clip(torque, -lim, lim))
-
-        # longitudinal: PI on speed + feed-forward of the plan -> wheel torque demand
-        ev = v_now - obs.speed_mps
-        self._speed_int += ev * dt
-        m, r = self.lim.mass, self.lim.r_rear
-        t_wheel = ((ax_now * m + float(self.lim.drag_n(obs.speed_mps))) * r
-                   + self.c["speed_kp_nm_per_mps"] * ev + self.c["speed_ki_nm_per_m"] * self._speed_int)
-        gear = self._gear_logic(t, obs)
-        throttle, brake_f, brake_r = self._actuate(t_wheel, obs.rpm, gear)
-        throttle, clutch, gear_out = self._shift_overlay(t, throttle)
-        return DriverCommand(throttle, brake_f, brake_r, gear_out, clutch, torque)
-
-    def _actuate(self, t_wheel_nm: float, rpm: float, gear: int):
-        if t_wheel_nm >= 0.0:
-            ratio = float(self.params.drivetrain.overall_ratio(gear)) * self.lim.eta
-            wot = float(np.interp(max(rpm, self.lim.rpm_tab[0]), self.lim.rpm_tab, self.lim.tq_tab))
-            throttle = float(np.clip(t_wheel_nm / max(ratio * wot, 1e-6), 0.0, 1.0))
-            return throttle, 0.0, 0.0
-        brake = -t_wheel_nm
-        share = self.c["brake_front_share"]
-        return (0.0, float(np.clip(share * brake / self.c["brake_front_nm_per_bar"], 0, 100)),
-                float(np.clip((1 - share) * brake / self.c["brake_rear_nm_per_bar"], 0, 100)))
-
-    def _gear_logic(self, t: float, obs: RiderObservation) -> int:
-        st = self._shift
-        if st.kind or t - st.t_last_shift < self.sh["min_time_between_shifts_s"]:
-            return st.gear
-        dt = self.params.drivetrain
-        omega = obs.speed_mps / self.lim.r_rear
-        if st.gear < dt.n_gears and obs.rpm >= self.sh["upshift_rpm"]:
-            st.kind, st.t_start, st.t_last_shift = "up", t, t
-        elif st.gear > 1 and float(dt.rpm_from_wheel(omega, st.gear - 1)) < self.sh["downshift_target_rpm"] \
-                and obs.rpm < self.sh["downshift_target_rpm"] and self._speed_int <= 0.0:
-            st.kind, st.t_start, st.t_last_shift = "down", t, t
-        return st.gear
-
-    def _shift_overlay(self, t: float, throttle: float):
-        """Throttle cut on up-shifts; clutch pull + blip on down-shifts. Returns (throttle, clutch, gear)."""
-        st = self._shift
-        clutch = 0.0
-        if st.kind == "up":
-            tau = t - st.t_start
-            cut = self.sh["upshift_cut_s"]
-            if tau < cut:
-                throttle = 0.0
-                if tau >= cut / 2 and st.gear < self.params.drivetrain.n_gears and st.t_last_shift == st.t_start:
-                    st.gear += 1
-                    st.t_last_shift = t
-            else:
-                st.kind = ""
-        elif st.kind == "down":
-            tau = t - st.t_start
-            total = self.sh["downshift_clutch_s"]
-            if tau < total:
-                clutch = 1.0 if tau < 0.6 * total else max(0.0, 1.0 - (tau - 0.6 * total) / (0.4 * total))
-                if 0.04 <= tau < 0.04 + self.sh["downshift_blip_s"]:
-                    throttle = max(throttle, self.sh["downshift_blip_pct"] / 100.0)
-                if tau >= 0.08 and st.t_last_shift == st.t_start:
-                    st.gear -= 1
-                    st.t_last_shift = t
-            else:
-                st.kind = ""
-        return throttle, clutch, st.gear
+        kappa_prev = float(np.interp(s_prev % L, plan.s_m, plan.kappa_per_m))
+        v_now = float(np.interp(s, plan.s_m, plan.v_mps))
+        self._ax_now = ax_now = float(np.interp(s, plan.s_m, plan.ax_mps2))
+        # lateral: path-tracking curvature correction -> roll target -> shaping + PID -> steer torque
+        kappa_cmd = (kappa_prev - self.c["path_lateral_gain_per_m2"] * e_y
+                     - self.c["path_heading_gain_per_m"] * e_psi)
+        roll_ref = float(roll_target_rad(obs.speed_mps, kappa_cmd, self.h_com, self.rc, self.g))
+        torque = self.roll.step(roll_ref, obs.roll_rad, obs.roll_rate_radps, dt)
+        # longitudinal: speed PI + feed-forward -> wheel torque -> throttle or brakes; gear requests
+        t_wheel = self.speed.step(v_now, ax_now, obs.speed_mps, dt)
+        gear = self.shifter.gear
+        lower = float(self.params.drivetrain.rpm_from_wheel(obs.speed_mps / self.lim.r_rear, max(gear - 1, 1)))
+        self.shifter.request(obs.t_s, obs.rpm, lower, braking=ax_now < 0.0)
+        throttle, bf, br = self.actuate(t_wheel, obs.rpm, self.shifter.gear)
+        self._held = (throttle, bf, br, torque)

@@ -158,6 +158,13 @@ class Track:
         x, y = self.position(grid)
         self._grid_s = grid
         self._tree = cKDTree(np.column_stack([x, y]))
+        # fine table for the scalar projection used in the 1600 Hz rider loop
+        n_fine = int(np.ceil(self.length_m / 0.25))
+        fine = np.linspace(0.0, self.length_m, n_fine, endpoint=False)
+        fx, fy = self.position(fine)
+        fth = self.heading(fine)
+        self._fine = (fine, fx.tolist(), fy.tolist(), np.cos(fth).tolist(), np.sin(fth).tolist(),
+                      self.curvature(fine).tolist(), self.length_m / n_fine, n_fine)
 
     # -- elevation --------------------------------------------------------------
     def with_elevation(self, profile: str | None, scale: float = 1.0) -> "Track":
@@ -255,6 +262,25 @@ class Track:
         if np.ndim(x_m) == 0:
             return float(s[0]), float(lat[0])
         return s, lat
+
+    def project_near(self, x_m: float, y_m: float, s_hint: float) -> tuple[float, float]:
+        """Scalar fast projection near ``s_hint`` (within ~+-20 m): walk a 0.25 m table to the nearest
+        node i, then the osculating-circle step d = e_t / (1 - kappa_i e_n) from it; returns
+        (s, lateral). Error below 1e-4 m for points within the track width; pure Python, a few us."""
+        S, X, Y, C, Sn, K, ds, n = self._fine
+        i = int(round(s_hint / ds)) % n
+        for _ in range(200):
+            ex, ey = x_m - X[i], y_m - Y[i]
+            k = int(round((ex * C[i] + ey * Sn[i]) / ds))
+            if k == 0:
+                break
+            i = (i + max(-20, min(20, k))) % n
+        ex, ey = x_m - X[i], y_m - Y[i]
+        e_t = ex * C[i] + ey * Sn[i]
+        e_n = -ex * Sn[i] + ey * C[i]
+        d = e_t / (1.0 - K[i] * e_n)
+        s = (i * ds + d) % self.length_m
+        return s, e_n - 0.5 * K[i] * d * d
 
     def lateral_to_xy(self, s, lateral_m):
         """Point at distance s and lateral offset (left positive)."""

@@ -17,6 +17,8 @@ BENCH_MODULES: tuple[str, ...] = (
     "observer.estimator.bench",  # wheel-speed KF numba vs filterpy, TC/ABS, gyro correction, rider CoM
     "observer.io.bench_io",      # frame codec, tick assembly, daemon per tick, realtime factor, latency p99
     "observer.model.scheduled",  # model_step_us (scheduled 800 Hz step), model_nonlinear_kf_us, _udot_us
+    "firmware_sim.bench",        # sensor chain sim-s per wall-s, lap planning, rider loop, projection
+    "observer.forces.bench",     # forces_u_in_us (whole Table 4.9 input stage, numba)
 )
 
 

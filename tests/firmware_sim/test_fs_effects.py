@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from fs_synthetic import straight, steady_turn
+from firmware_sim.sensors.kinematic import straight, steady_turn
 from test_fs_sensors import ORIGIN, quiet_config
 from firmware_sim.effects import (CATALOGUE, EffectError, PlantModifications, apply_to_track, list_effects,
                                   parse_effect, parse_effects, plant_modifications, sensor_modifications)

@@ -4,7 +4,7 @@ import json
 import numpy as np
 import pytest
 
-from fs_synthetic import steady_turn
+from firmware_sim.sensors.kinematic import steady_turn
 from test_fs_sensors import ORIGIN
 from firmware_sim.cli import EXIT_PLANT_UNAVAILABLE
 from firmware_sim.effects import parse_effects

@@ -125,3 +125,66 @@ def test_command_interface_on_the_racing_line(track, params):
     assert 0.0 <= c.throttle <= 1.0 and c.brake_front_bar >= 0 and c.brake_rear_bar >= 0
     assert c.gear == int(plan.gear[0]) and c.clutch == 0.0
     assert plan.ax_mps2[0] > 0 and c.throttle > 0        # the start is on a straight: he is accelerating
+
+
+def test_shifter_cut_and_blip():
+    from firmware_sim.control import Shifter
+    sh = {"upshift_rpm": 13800.0, "downshift_target_rpm": 12800.0, "upshift_cut_s": 0.06,
+          "downshift_clutch_s": 0.25, "downshift_blip_s": 0.12, "downshift_blip_pct": 30.0,
+          "min_time_between_shifts_s": 0.35}
+    s = Shifter(sh, 6, 3)
+    s.request(1.0, 13900.0, 0.0, braking=False)
+    trace = [s.overlay(1.0 + k / 1600, 0.8) for k in range(200)]
+    thr = np.array([a for a, _, _ in trace])
+    gears = np.array([g for _, _, g in trace])
+    assert np.all(thr[:96] == 0.0) and thr[-1] == 0.8          # throttle closed for 0.06 s
+    assert gears[0] == 3 and gears[-1] == 4 and np.count_nonzero(np.diff(gears)) == 1
+    s.request(1.1, 9000.0, 11000.0, braking=True)              # too soon after the last shift
+    assert s.kind == ""
+    s.request(2.0, 9000.0, 11000.0, braking=True)
+    trace = [s.overlay(2.0 + k / 1600, 0.0) for k in range(600)]
+    thr = np.array([a for a, _, _ in trace])
+    clutch = np.array([c for _, c, _ in trace])
+    t = np.arange(600) / 1600
+    assert np.all(thr[(t >= 0.04) & (t < 0.16)] == 0.3) and np.all(thr[t >= 0.17] == 0.0)   # the blip
+    assert np.all(clutch[t < 0.15] == 1.0) and clutch[-1] == 0.0                          # pull, release
+    assert trace[-1][2] == 3
+
+
+def test_scenarios_set_points_and_ends():
+    from firmware_sim.control import RiderObservation
+    from firmware_sim.scenarios import SCENARIO_NAMES, ScenarioRider
+    dt = load_drivetrain()
+    c4 = ScenarioRider("coastdown_4th")
+    st = c4.start_state()
+    assert st["gear"] == 4 and st["clutch"] == 0.0
+    rpm0 = float(dt.rpm_from_wheel(st["speed_mps"] / LimitModel(c4.params).r_rear, 4))
+    assert rpm0 == pytest.approx(14000.0)                      # 6.7: from 14,000 rpm in 4th
+    obs = lambda t, v, rpm, roll=0.0: RiderObservation(t, 0.0, 0.0, 0.0, v, roll, 0.0, rpm)
+    assert not c4.finished(obs(1.0, 40.0, 8000.0)) and c4.finished(obs(1.0, 10.0, 2990.0))
+    cmd = c4.command(0.0, obs(0.0, st["speed_mps"], 14000.0))
+    assert cmd.throttle == 0.0 and cmd.clutch == 0.0 and cmd.gear == 4
+    fw = ScenarioRider("coastdown_freewheel")
+    assert fw.command(0.0, obs(0.0, 51.0, 3000.0)).clutch == 1.0
+    assert fw.finished(obs(3.0, 7.9, 0.0))
+    step = ScenarioRider("roll_step")
+    assert step.roll_set_point(0.1) == 0.0 and step.roll_set_point(0.2) == pytest.approx(np.radians(50))
+    # before the step the rider holds the roll; after it he steers left (positive) to lean right
+    step.command(0.0, obs(0.0, 20.0, 10000.0))
+    assert step.command(0.3, obs(0.3, 20.0, 10000.0)).steer_torque_nm > 0
+    turn = ScenarioRider("steady_turn")
+    assert turn.roll_set_point(5.0) == pytest.approx(np.radians(45))
+    with pytest.raises(ValueError, match="unknown scenario"):
+        ScenarioRider("wheelie")
+    assert set(SCENARIO_NAMES) | {"lap"} == {"lap", "coastdown_freewheel", "coastdown_4th", "steady_turn",
+                                            "roll_step", "straight"}
+
+
+def test_fast_projection_matches_exact(track):
+    rng = np.random.default_rng(11)
+    for s in rng.uniform(0, track.length_m, 100):
+        lat = rng.uniform(-5, 5)
+        x, y = track.lateral_to_xy(np.array([s]), np.array([lat]))
+        s2, l2 = track.project_near(float(x[0]), float(y[0]), (s + rng.uniform(-15, 15)) % track.length_m)
+        assert abs((s2 - s + track.length_m / 2) % track.length_m - track.length_m / 2) < 5e-4
+        assert l2 == pytest.approx(lat, abs=5e-4)

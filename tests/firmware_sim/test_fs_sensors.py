@@ -4,7 +4,7 @@ import copy
 import numpy as np
 import pytest
 
-from fs_synthetic import G, steady_turn, straight
+from firmware_sim.sensors.kinematic import G, steady_turn, straight
 from firmware_sim.drivetrain import load_drivetrain
 from firmware_sim.effects import SensorModifications, parse_effects, sensor_modifications
 from firmware_sim.geodesy import GeoOrigin

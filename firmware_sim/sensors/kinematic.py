@@ -1,4 +1,9 @@
-"""Kinematic truth traces for testing the sensor models (not a plant: prescribed exact motions)."""
+"""Prescribed exact motions as TruthSignals, for testing and benchmarking the sensor chain.
+
+NOT a plant: no forces, no dynamics, nothing is simulated; the motions are analytic (a steady turn at
+given speed, radius and roll; an upright straight run with a given speed history) and the derived
+signals are their exact kinematics. ``motobs simulate`` never uses these.
+"""
 from __future__ import annotations
 
 import numpy as np

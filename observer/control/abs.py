@@ -28,7 +28,7 @@ from observer.config import ConfigNode
 def abs_factor(slip: float, target: float, kabs: float, min_factor: float) -> float:
     """Brake-torque multiplier for one slip and target (no state): clip(1 + Kabs*(slip-target))."""
     err = slip - target
-    if err >= 0.0:
+    if not err < 0.0:                    # also NaN input: never modulate on bad data
         return 1.0
     f = 1.0 + kabs * err
     if f < min_factor:

@@ -30,7 +30,7 @@ def tc_torque_reduction(slip: float, roll_rad: float, roll_table_rad: np.ndarray
                         target_table: np.ndarray, ktc_nm: float) -> float:
     """Ktc * max(0, slip - target(|roll|)), N m (>= 0)."""
     err = slip - tc_slip_target(roll_rad, roll_table_rad, target_table)
-    if err <= 0.0:
+    if not err > 0.0:                    # also NaN input: no intervention on bad data
         return 0.0
     return ktc_nm * err
 
@@ -79,8 +79,9 @@ class TractionControl:
 
     def step(self, slip: float, roll_rad: float) -> float:
         self.target = float(tc_slip_target(roll_rad, self.roll_table_rad, self.slip_target_table))
-        self.error = max(0.0, slip - self.target)
-        self.reduction_nm = self.ktc_nm * self.error
+        self.reduction_nm = float(tc_torque_reduction(slip, roll_rad, self.roll_table_rad,
+                                                      self.slip_target_table, self.ktc_nm))
+        self.error = self.reduction_nm / self.ktc_nm if self.ktc_nm > 0 else max(0.0, slip - self.target)
         self.active = self.error > 0.0
         return self.reduction_nm
 

@@ -156,3 +156,13 @@ def test_rolling_radius_from_the_thesis_profile():
     assert r50 < r0
     assert rolling_radius_m(c, math.radians(50), 0.01) == pytest.approx(r50 - 0.01 * math.cos(math.radians(50)))
     assert rolling_radius_m(c, -0.5, 0.0) == pytest.approx(rolling_radius_m(c, 0.5, 0.0))
+
+
+def test_nan_input_never_intervenes():
+    nan = float("nan")
+    tc = TractionControl(np.radians([0.0, 50.0]), np.array([0.1, 0.05]), 1000.0)
+    assert tc.step(nan, 0.3) == 0.0 and tc.step(0.3, nan) == 0.0 and not tc.active
+    a = AntiLockBrake(-0.05, -0.03, 2.0)
+    assert a.step(nan) == 1.0
+    a.step(-0.2)
+    assert a.step(nan) == 1.0

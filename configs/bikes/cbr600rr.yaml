@@ -134,9 +134,9 @@ rear_suspension:                     # [T] 4.5.1, 6.6.8 (Unit Pro-Link)
     c_mm: 370.0
 
 drivetrain:                          # [T] Table 6.1 ("Drive | Driven" teeth), 6.6.3
-  primary_teeth: [36, 76]            # 2.111
-  gears_teeth: [[12, 32], [16, 31], [18, 29], [22, 31], [23, 29], [24, 28]]   # 2.667 1.938 1.611 1.409 1.261 1.167
-  final_teeth: [14, 42]              # 3.000 (the thesis's race gearing)
+  primary_drive_driven: [36, 76]            # 2.111
+  gears_drive_driven: [[12, 32], [16, 31], [18, 29], [22, 31], [23, 29], [24, 28]]   # 2.667 1.938 1.611 1.409 1.261 1.167
+  final_drive_driven: [14, 42]              # 3.000 (the thesis's race gearing)
   efficiency: 0.92                   # [E] chain + gearbox on positive torque only; the closed-throttle torque
                                      # was fitted on the 4th-gear coast-down and already includes the losses
   rolling_radius_front_m: 0.30001    # [T] 4.5.5: Ks_f = -11.11 = -1/R^2 -> effective rolling radius

@@ -53,12 +53,12 @@ class GearboxParams:
                     or not all(isinstance(t, int) and not isinstance(t, bool) and t > 0 for t in v)):
                 raise node.error(key, "[drive_teeth, driven_teeth] (two positive integers)", v)
             return int(v[0]), int(v[1])
-        gears_node = node.raw("gears_teeth")
+        gears_node = node.raw("gears_drive_driven")
         if not isinstance(gears_node, list) or not gears_node:
-            raise node.error("gears_teeth", "a list of [drive, driven] teeth, 1st gear first", gears_node)
-        gears = tuple(pair(g, f"gears_teeth[{i}]") for i, g in enumerate(gears_node))
-        return cls(pair(node.raw("primary_teeth"), "primary_teeth"), gears,
-                   pair(node.raw("final_teeth"), "final_teeth"),
+            raise node.error("gears_drive_driven", "a list of [drive, driven] teeth, 1st gear first", gears_node)
+        gears = tuple(pair(g, f"gears_drive_driven[{i}]") for i, g in enumerate(gears_node))
+        return cls(pair(node.raw("primary_drive_driven"), "primary_drive_driven"), gears,
+                   pair(node.raw("final_drive_driven"), "final_drive_driven"),
                    node.number("efficiency", gt=0.0, le=1.0))
 
     @property

@@ -45,11 +45,22 @@ def run_bench() -> dict[str, float]:
                 d.process_message(m)
         out["io_daemon_tick_us"] = time_call(daemon_offline, min_time_s=0.5, warmup=1) / log.n_rows * 1e6
 
+        def daemon_offline_mcap():
+            d = Daemon(send=lambda m: None, mcap_path=tmp / "offline.mcap")
+            for m in msgs:
+                d.process_message(m)
+            d.close()
+        out["io_daemon_mcap_tick_us"] = time_call(daemon_offline_mcap, min_time_s=0.5, warmup=1) / log.n_rows * 1e6
+        # daemon alone (frames already received): log time / processing time
+        out["daemon_offline_realtime_factor"] = layout.channels.period_s / (out["io_daemon_mcap_tick_us"] * 1e-6)
+
+        # replay and daemon in one process (GIL shared), --max, with MCAP: what `motobs run --replay --max` does
         s = run_pipeline(csv5, tmp / "bench.mcap", speed=None)
         out["daemon_realtime_factor"] = s["realtime_factor"]
 
         csv2 = tmp / "bench2.csv"
         write_log(csv2, synthetic_log(2.0, seed=10))
+        # paced in real time for 2 s: from the daemon receiving a tick's last frame to its outputs sent
         s = run_pipeline(csv2, tmp / "paced.mcap", speed=1.0)
         out["latency_p50_ms"] = s["latency_p50_ms"]
         out["latency_p99_ms"] = s["latency_p99_ms"]

@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import csv
 import json
-import math
+import re
 import struct
 import time
 from pathlib import Path
@@ -43,11 +43,17 @@ def json_schema(title: str, fields: Iterable[str], integer_fields: Iterable[str]
             "properties": props, "additionalProperties": {"type": ["number", "null", "boolean", "integer"]}}
 
 
-def _clean(value):
-    """JSON has no NaN/Infinity: non-finite numbers become null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
+# JSON has no NaN/Infinity: json.dumps writes them as bare tokens, which become null here. Only
+# tokens in value position (after ':' '[' ',' and before ',' ']' '}') are touched, never keys or strings.
+_NON_FINITE = re.compile(r"(?<=[:\[,])-?(?:NaN|Infinity)(?=[,\]}])")
+
+
+def to_json(payload: dict) -> bytes:
+    """Compact JSON with non-finite numbers as null (one pass of the fast C encoder)."""
+    text = json.dumps(payload, separators=(",", ":"))
+    if "NaN" in text or "Infinity" in text:
+        text = _NON_FINITE.sub("null", text)
+    return text.encode()
 
 
 class McapLogger:
@@ -79,8 +85,7 @@ class McapLogger:
         if self.closed:
             return
         ns = int(round(t_s * 1e9))
-        data = json.dumps({k: _clean(v) for k, v in payload.items()}, allow_nan=False,
-                          separators=(",", ":")).encode()
+        data = to_json(payload)
         seq = self._seq[topic]
         self._seq[topic] = seq + 1
         self._writer.add_message(self._channels[topic], log_time=ns, data=data, publish_time=ns, sequence=seq)

@@ -132,3 +132,9 @@ def test_sigkill_leaves_readable_chunks(tmp_path):
     with open(mcap, "rb") as fh:               # no footer: the indexed (seeking) reader cannot read it
         with pytest.raises(McapError):
             make_reader(fh).get_summary()
+
+
+def test_json_non_finite_become_null_only_in_values():
+    from observer.io.mcap_log import to_json
+    payload = {"a": float("nan"), "b": [float("inf"), -float("inf"), 1.5], "NaN_key": 2, "s": "NaN,"}
+    assert json.loads(to_json(payload)) == {"a": None, "b": [None, None, 1.5], "NaN_key": 2, "s": "NaN,"}

@@ -161,10 +161,6 @@ def _locate_bad_cell(path: Path, body_lines: list[str], header: list[str]) -> No
                 raise LogFormatError(path, line, j + 1, f"not a number: {cell!r}", header[j]) from None
 
 
-def _format_for(name: str) -> str:
-    return "%d" if name == "gear" else "%.12g"
-
-
 def write_log(path: str | Path, columns: Mapping[str, np.ndarray], channels: ChannelSet | None = None) -> None:
     """Write a measured-log CSV: ``t_s``, the channels in channels.yaml order, then extra columns.
 
@@ -180,15 +176,8 @@ def write_log(path: str | Path, columns: Mapping[str, np.ndarray], channels: Cha
     for name, a in zip(order, arrays):
         if len(a) != n:
             raise ValueError(f"{path}: column '{name}' has {len(a)} rows, '{order[0]}' has {n}")
-    if "gear" in order:
-        g = arrays[order.index("gear")]
-        if np.any(g != np.round(g)):
-            arrays[order.index("gear")] = g  # non-integer gear: keep full precision
-            fmt = [_format_for(nm) if nm != "gear" else "%.12g" for nm in order]
-        else:
-            fmt = [_format_for(nm) for nm in order]
-    else:
-        fmt = [_format_for(nm) for nm in order]
+    # integers (gear) as integers when they are whole numbers; everything else with 12 significant digits
+    fmt = ["%d" if np.all(a == np.round(a)) and name == "gear" else "%.12g" for name, a in zip(order, arrays)]
     data = np.column_stack(arrays) if n else np.empty((0, len(order)))
     with open(path, "w", newline="") as fh:
         fh.write(",".join(order) + "\n")

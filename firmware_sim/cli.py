@@ -4,9 +4,10 @@
     motobs simulate --scenario lap --track nutts_like --laps 3 --effect gyro_bias:axis=z,radps=0.01 \
                     --seed 1 --out run.csv
 
-The effect strings and the track are validated before anything runs. The truth plant (the 11-DOF
-multibody model with every force module, issues 4 and 5) is not available yet; until it is,
-``simulate`` without ``--list-effects`` reports that and exits with status 3 rather than inventing data.
+The effect strings and the track are validated before anything runs. The run itself is
+firmware_sim.simulate.run_simulation with the truth plant from ``firmware_sim.plant.make_plant`` (the
+11-DOF multibody model with every force module, issues 4 and 5). Until that module exists, ``simulate``
+without ``--list-effects`` reports it and exits with status 3 rather than inventing data.
 """
 from __future__ import annotations
 
@@ -36,12 +37,15 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
-def _plant_available() -> bool:
+def _plant_factory():
+    """``firmware_sim.plant.make_plant(track, mods) -> Plant`` when the plant exists, else None."""
     try:
-        importlib.import_module("firmware_sim.plant")
-    except ImportError:
-        return False
-    return True
+        module = importlib.import_module("firmware_sim.plant")
+    except ModuleNotFoundError as exc:
+        if exc.name != "firmware_sim.plant":
+            raise
+        return None
+    return getattr(module, "make_plant", None)
 
 
 def run(args) -> int:
@@ -57,7 +61,8 @@ def run(args) -> int:
     from firmware_sim.track import TrackClosureError, load_track
     from observer.config import ConfigError
     try:
-        track = apply_to_track(load_track(args.track), effects)
+        track = load_track(args.track)
+        apply_to_track(track, effects)        # validates road_grade against the track file
     except (ConfigError, TrackClosureError, EffectError) as exc:
         print(f"motobs simulate: {exc}", file=sys.stderr)
         return 2
@@ -67,11 +72,25 @@ def run(args) -> int:
     if not args.out:
         print("motobs simulate: --out PATH.csv is required", file=sys.stderr)
         return 2
-    if not _plant_available():
-        print("motobs simulate: the truth plant (firmware_sim.plant: the 11-DOF model with its force modules, "
-              "issues 4-5) is not available yet, so no data can be simulated. Track, rider plan, sensor "
-              f"models and effects are ready ({track.summary()}; effects: "
+    make_plant = _plant_factory()
+    if make_plant is None:
+        print("motobs simulate: the truth plant (firmware_sim.plant.make_plant: the 11-DOF model with its "
+              "force modules, issues 4-5) is not available yet, so no data can be simulated. Track, rider, "
+              f"sensor models and effects are ready ({track.summary()}; effects: "
               f"{', '.join(e.to_string() for e in effects) or 'none'}).", file=sys.stderr)
         return EXIT_PLANT_UNAVAILABLE
-    plant = importlib.import_module("firmware_sim.plant")
-    return int(plant.simulate_cli(args, track, effects) or 0)
+    if args.live:
+        print("motobs simulate: --live is not implemented yet (needs the plant paced in real time)", file=sys.stderr)
+        return EXIT_PLANT_UNAVAILABLE
+    from firmware_sim.effects import plant_modifications
+    from firmware_sim.rider import Rider
+    from firmware_sim.scenarios import ScenarioRider
+    from firmware_sim.simulate import run_simulation
+    rider = (Rider(track, seed=args.seed, n_laps=args.laps) if args.scenario == "lap"
+             else ScenarioRider(args.scenario))
+    plant = make_plant(track, plant_modifications(effects, float(track.heading(track.start_finish_s_m))))
+    result = run_simulation(plant, rider, track, effects=effects, seed=args.seed, scenario=args.scenario,
+                            laps=args.laps if args.scenario == "lap" else None, out_csv=args.out)
+    for kind, path in result.paths.items():
+        print(f"{kind}: {path}")
+    return 0

@@ -111,3 +111,34 @@ def test_measurement_noise_rows():
     m = MeasurementNoise.from_config(load_yaml(config_path("observer.yaml")).child("measurement"))
     s = m.row_sigmas(0.3, 0.5)
     assert s.shape == (8,) and s[ROW_U5] == 0.3 and s[ROW_U6] == 0.5 and s[ROW_WY] == m.sigma_gyro_radps
+
+
+def test_gyro_rows_match_the_multibody_model():
+    """Contract with observer/model (issue 4): C's gyro rows, built from the model's pitch and its
+    gradient dmu/dq, equal the model's own frame-A angular velocity (kinematic_outputs omega_A_*)."""
+    from observer.model import kane
+    from observer.model.params import load_bike
+    bike = load_bike(config_path("bikes", "meijaard2007.yaml"))
+    rng = np.random.default_rng(2)
+    q_ref = bike.q_reference()
+    for _ in range(4):
+        q = q_ref.copy()
+        q[8], q[9], q[10] = rng.uniform(-0.8, 0.8), rng.uniform(-3, 3), rng.uniform(-0.3, 0.3)
+        u = rng.normal(size=11)
+        kin = kane.kinematic_outputs(q, u, bike)
+        mu = kin["mu_rad"]
+        dmu = np.zeros(11)
+        for r in range(11):                      # the pitch solver's gradient by central differences
+            h = 1e-6
+            qp, qm = q.copy(), q.copy()
+            qp[r] += h
+            qm[r] -= h
+            dmu[r] = (kane.kinematic_outputs(qp, u, bike)["mu_rad"]
+                      - kane.kinematic_outputs(qm, u, bike)["mu_rad"]) / (2 * h)
+        x = np.zeros(N_STATE)
+        for r in range(1, 12):
+            x[x_index_u(r)], x[x_index_q(r)] = u[r - 1], q[r - 1]
+        y = c_matrix_rigid(q[8], mu, dmu) @ x
+        model = [kin["omega_A_x"], kin["omega_A_y"], kin["omega_A_z"]]
+        assert np.allclose([y[ROW_WX], y[ROW_WY], y[ROW_WZ]], model, atol=1e-7)
+        assert dmu @ u == pytest.approx(kin["mu_rate_radps"], abs=1e-7)

@@ -354,8 +354,13 @@ class Daemon:
 
     # -- loop -------------------------------------------------------------------------------
     def run(self, bus: can.BusABC, stop_event: threading.Event, *, max_duration_s: float | None = None,
-            on_sample: Callable[[Sample, dict], None] | None = None) -> DaemonStats:
-        """Receive from bus until stop_event is set (or max_duration_s); sends outputs on the same bus."""
+            on_sample: Callable[[Sample, dict], None] | None = None,
+            burst_lock: threading.Lock | None = None) -> DaemonStats:
+        """Receive from bus until stop_event is set (or max_duration_s); sends outputs on the same bus.
+
+        burst_lock: only with an in-process sender (replay_to_bus(burst_lock=...)): while the sender
+        holds it, a tick's burst is in progress, so a quiet moment is not bus idleness.
+        """
         if self._send is None:
             self._send = bus.send
         t_end = None if max_duration_s is None else time.perf_counter() + max_duration_s
@@ -376,7 +381,16 @@ class Daemon:
                 else:
                     # bus time now = last frame's timestamp + local time since it (any timestamp clock)
                     bus_now = None if self._last_msg_ts is None else self._last_msg_ts + (now - self._last_rx_wall)
-                    results = self.poll(now, bus_time=bus_now)
+                    if burst_lock is not None:
+                        if burst_lock.acquire(blocking=False):
+                            try:
+                                results = self.poll(now, bus_time=bus_now)
+                            finally:
+                                burst_lock.release()
+                        else:
+                            results = self.poll(now)
+                    else:
+                        results = self.poll(now, bus_time=bus_now)
                 if on_sample:
                     for s, e in results:
                         on_sample(s, e)

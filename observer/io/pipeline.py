@@ -61,10 +61,11 @@ def run_pipeline(log_path: str | Path, mcap_path: str | Path | None = None, core
             drain()
 
     failure: list[BaseException] = []
+    burst_lock = threading.Lock()   # a tick's frames are back to back on a real bus; see replay_to_bus
 
     def daemon_main() -> None:
         try:
-            daemon.run(rx, daemon_stop, on_sample=on_sample)
+            daemon.run(rx, daemon_stop, on_sample=on_sample, burst_lock=burst_lock)
         except BaseException as exc:  # surfaced in the caller's thread below
             failure.append(exc)
             stop.set()
@@ -73,7 +74,8 @@ def run_pipeline(log_path: str | Path, mcap_path: str | Path | None = None, core
     t_start = time.perf_counter()
     thread.start()
     try:
-        rstats = replay_to_bus(plan, tx, speed=speed, stop_event=stop, bitrate=config.bitrate_bps, on_tick=on_tick)
+        rstats = replay_to_bus(plan, tx, speed=speed, stop_event=stop, bitrate=config.bitrate_bps, on_tick=on_tick,
+                               burst_lock=burst_lock)
         deadline = time.perf_counter() + drain_timeout_s
         while daemon.assembler.counters.frames_in < rstats.frames_sent and time.perf_counter() < deadline \
                 and not stop.is_set():

@@ -149,11 +149,15 @@ class ReplayStats:
 
 def replay_to_bus(plan: ReplayPlan, bus: can.BusABC, *, speed: float | None = 1.0,
                   stop_event: threading.Event | None = None, bitrate: float = 1_000_000.0,
-                  on_tick: Callable[[int], None] | None = None, start_delay_s: float = 0.0) -> ReplayStats:
+                  on_tick: Callable[[int], None] | None = None, start_delay_s: float = 0.0,
+                  burst_lock: threading.Lock | None = None) -> ReplayStats:
     """Send every tick's frames on bus; speed=None sends as fast as possible.
 
     Pacing: tick i is sent at start + (t_i - t_0) / speed (time.perf_counter), so lateness in one
     tick is never carried into the next. A send error is counted and the replay continues.
+    burst_lock (in-process use): held while a tick's frames are sent, because on a real bus a
+    tick's burst is back to back; a daemon in the same process does not treat a stall of this
+    thread mid-burst as bus idleness (Daemon.run(burst_lock=...)).
     """
     stats = ReplayStats()
     codecs = plan.layout.codec.by_id
@@ -174,17 +178,23 @@ def replay_to_bus(plan: ReplayPlan, bus: can.BusABC, *, speed: float | None = 1.
                 time.sleep(target - now)
             else:
                 stats.max_lag_s = max(stats.max_lag_s, now - target)
-        burst = time.time()
-        acc = 0.0
-        for fid, data in plan.frames(i):
-            msg = can.Message(timestamp=burst + acc, arbitration_id=fid, is_extended_id=ext[fid],
-                              dlc=len(data), data=data)
-            acc += bits[fid]
-            try:
-                bus.send(msg)
-                stats.frames_sent += 1
-            except can.CanError:
-                stats.send_errors += 1
+        if burst_lock is not None:
+            burst_lock.acquire()
+        try:
+            burst = time.time()
+            acc = 0.0
+            for fid, data in plan.frames(i):
+                msg = can.Message(timestamp=burst + acc, arbitration_id=fid, is_extended_id=ext[fid],
+                                  dlc=len(data), data=data)
+                acc += bits[fid]
+                try:
+                    bus.send(msg)
+                    stats.frames_sent += 1
+                except can.CanError:
+                    stats.send_errors += 1
+        finally:
+            if burst_lock is not None:
+                burst_lock.release()
         stats.ticks_sent += 1
         if on_tick is not None:
             on_tick(i)

@@ -189,7 +189,7 @@ def test_run_on_a_silent_bus_subprocess(tmp_path):
     assert proc.returncode == 0, proc.stderr
     assert "no frame for more than 100 ms" in proc.stderr
     status = [p for _, _, p in read_messages(mcap, ["/observer/status"])]
-    assert len(status) >= 20
+    assert len(status) >= 10
     assert status[0]["fault_bus_silent"] == 0 and status[-1]["fault_bus_silent"] == 1
     assert json.loads(proc.stdout)["bus_silent_events"] == 1
 

@@ -122,3 +122,28 @@ def test_travel_stops_are_steppable_at_800_hz(bike, cbr_node):
     w_r = math.sqrt(bike.rear.spring.stop_rate_npm * lr * lr / m_rear)
     print(f"end-stop frequencies: front {w_f:.0f} rad/s, rear {w_r:.0f} rad/s; w dt = {w_f*dt:.2f}, {w_r*dt:.2f}")
     assert w_f * dt < 0.6 and w_r * dt < 0.6                   # RK4 is stable to w dt ~ 2.8
+
+
+def test_full_model_is_in_equilibrium_at_the_reference_pose(cbr_path, bike):
+    """The multibody core (observer.model.kane) with these forces, standing at the reference pose:
+    every acceleration must be near zero. This checks the force signs against the model's conventions
+    (Ffork extends q1, Tsay increases q2) as well as the preloads. Tolerance 0.1 m/s^2 (1 % of g) on
+    the suspension and tyre coordinates (u2 at the axle)."""
+    from observer.model import kane
+    bp = load_bike(cbr_path)
+    q = bp.q_reference()
+    u = np.zeros(11)
+    tyre = np.zeros(10)
+    tyre[2] = bp.front.vertical_stiffness_npm * q[2]
+    tyre[5] = bp.rear.vertical_stiffness_npm * q[3]
+    ui, _ = bike.u_in(q, u, bike.driver(gear=0, clutch=0.0), tyre)
+    ud = kane.udot(q, u, ui, bp)
+    print("du/dt at the reference pose:", np.round(ud, 4))
+    assert abs(ud[0]) < 0.1 and abs(ud[1]) * bike.swingarm_length_m < 0.1
+    assert abs(ud[2]) < 0.1 and abs(ud[3]) < 0.1
+    assert np.all(np.abs(ud[4:]) < 0.2)
+    # and a displaced fork comes back: compress by 10 mm -> the fork accelerates towards extension
+    q2 = q.copy()
+    q2[0] -= 0.010
+    ui2, _ = bike.u_in(q2, u, bike.driver(gear=0, clutch=0.0), tyre)
+    assert kane.udot(q2, u, ui2, bp)[0] > 1.0

@@ -23,8 +23,8 @@ planning:
 
 vehicle_estimate:                # the rider's model of the machine for planning (not the plant)
   mass_kg: 270.0                 # bike + rider, thesis 7.2 coast-down (270 kg)
-  rear_rolling_radius_m: 0.310   # loaded rolling radius, 180/55 ZR17: unloaded 320.4 mm (ch. 5) less
-                                 # ~10 mm deflection (estimate)
+  rear_rolling_radius_m: 0.316   # effective rolling radius from the thesis's Ks_r = -10.02 = -1/R^2
+                                 # (4.5.5; as configs/bikes/cbr600rr.yaml drivetrain)
   com_height_m: 0.60             # combined CoM height (estimate, typical 600 cc sports bike + rider)
   tyre_crown_radius_m: 0.075     # mean of front/rear crown radii (estimate from 120/70 and 180/55
                                  # tread profiles, Tables 5.9-5.10 give ~0.06-0.09 m)

@@ -4,6 +4,11 @@
 #
 # Points are in the bike's reference pose (configs/bikes/README.md): ISO axes x forward, y left, z up,
 # m, rear tyre contact point at the origin, main-frame axes parallel to the ground.
+#
+# Geometry shared with the plant is read from configs/bikes/cbr600rr.yaml when that file has it
+# (firmware_sim.sensors.suite.bike_geometry): imu.mount_a_m <- geometry.imu, fork.q1_topout_m <-
+# front_suspension.spring.travel_m, rear.q2_topout_rad <- rear_suspension.q2_full_extension_rad,
+# rear.a/b/c_mm <- rear_suspension.stroke_sensor. The values here are the fallbacks.
 
 logger:
   base_rate_hz: 800            # 2D logger base sampling rate; CSV export rate (6.5.1, 6.8)
@@ -15,9 +20,7 @@ adc:                           # sensor interface unit / logger analogue inputs 
 
 imu:                           # 2D IMU on the headlight bracket (6.6.4)
   internal_rate_hz: 1600       # sampled internally at 1600 Hz, moving average to the output rate (6.6.4)
-  mount_a_m: [1.10, 0.0, 0.95] # estimate: headlight/instrument bracket, ~0.3 m behind the front axle
-                               # and ~0.95 m above ground (to be taken from configs/bikes geometry.imu
-                               # when the CBR600RR file exists)
+  mount_a_m: [1.25, 0.0, 0.86] # fallback = the bike file's geometry.imu (headlight/instrument bracket)
   misalignment_deg: [0.0, 0.0, 0.0]   # roll, pitch, yaw of the IMU axes relative to frame A; 0 because
                                       # the bracket angle was set with a clinometer so the IMU is level
                                       # in the reference attitude (6.6.4, Fig. 6.9)
@@ -63,17 +66,16 @@ throttle:                      # rotary potentiometer on the throttle body, logg
 fork:                          # 150 mm linear potentiometer on the left fork leg (6.6.7)
   full_scale_mm: 150.0         # multiplier 150/(2^16 - 1) mm per digit (6.6.7)
   raw_at_zero_mm: 4.0          # estimate: pot position at top-out (the channel is zeroed there, 6.6.7)
-  q1_topout_m: 0.120           # fork extension q1 at top-out; estimate: CBR600RR front travel 120 mm
-                               # (manufacturer figure); to be taken from the bike file when present
+  q1_topout_m: 0.120           # fork extension q1 at top-out = the fork travel (q1 is measured from
+                               # fully compressed): CBR600RR 120 mm (Honda); fallback of the bike file
 rear:                          # 75 mm linear potentiometer between frame and swing-arm (6.6.8)
   full_scale_mm: 75.0          # multiplier 75/(2^16 - 1) (6.6.8)
   raw_at_zero_mm: 3.0          # estimate
   a_mm: 241.0                  # sensor length at full extension (6.6.8)
   b_mm: 485.0                  # pivot to swing-arm mount (6.6.8; side assignment: see strokes.py)
   c_mm: 370.0                  # pivot to frame mount (6.6.8)
-  q2_topout_rad: 0.2600        # swing-arm angle q2 at full extension; estimate (mean q2 over a lap is
-                               # 0.137 rad, Table 4.7; ~130 mm rear travel is ~0.22 rad); to be taken
-                               # from the bike file when present
+  q2_topout_rad: 0.18696       # swing-arm angle q2 at full extension (fallback = the bike file's value:
+                               # 130 mm wheel travel about the lap-mean q2 0.137 rad of Table 4.7)
 steering:                      # 75 mm potentiometer on the steering damper (6.6.9)
   full_scale_mm: 75.0
   raw_at_zero_mm: 37.5         # estimate: mounted at mid-travel with the steering straight ahead
@@ -97,6 +99,7 @@ gps:                           # logger on-board GPS, antenna on the tail unit (
   speed_noise_mps: 0.08        # estimate: Doppler speed noise, 1 sigma
 gear_assistant:                # 2D "gear speed assistant": calculated gear channel (6.6.3)
   speed_source: gps            # vehicle speed from GPS speed (6.6.3)
-  rear_rolling_radius_m: 0.310 # the assistant's speed-to-wheel conversion (estimate, configs/rider.yaml)
+  rear_rolling_radius_m: 0.316 # the assistant's speed-to-wheel conversion: the effective rolling radius
+                               # from the thesis's Ks_r = -10.02 = -1/R^2 (4.5.5), as the bike file
   tolerance: 0.06              # a gear is recognised within +-6 % of its rpm/speed ratio (estimate)
   min_speed_mps: 3.0

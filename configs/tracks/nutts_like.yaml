@@ -2,7 +2,7 @@
 #
 # In the spirit of Nutts Corner (Antrim; thesis 6.1, 7.3.2): a short clockwise club circuit with a slow
 # hairpin (minimum speed just under 14 m/s, 4.8), esses, a left kink, three medium right-handers. The
-# layout is invented, not surveyed. With configs/rider.yaml the planned lap is about 38.7 s
+# layout is invented, not surveyed. With configs/rider.yaml the planned lap is about 38.8 s
 # (thesis laps 38.508 s and 38.015 s, 6.1). Flat by default; the profile 'nutts_8m' (8 m of elevation
 # change with some abrupt gradient changes, like the real circuit, 7.3.2, Fig. 7.9) is applied by the
 # road_grade effect (motobs simulate --effect road_grade:profile=nutts_8m).

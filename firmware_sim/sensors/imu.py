@@ -90,8 +90,9 @@ def engine_vibration(t_s, crank_rad, vib: VibrationParams):
 
 class Imu:
     def __init__(self, node, rng_accel: np.random.Generator, rng_gyro: np.random.Generator,
-                 gyro_bias_radps=(0.0, 0.0, 0.0), vibration: VibrationParams | None = None):
-        self.mount = node.array("mount_a_m", shape=(3,))
+                 gyro_bias_radps=(0.0, 0.0, 0.0), vibration: VibrationParams | None = None,
+                 mount_a_m=None):
+        self.mount = node.array("mount_a_m", shape=(3,)) if mount_a_m is None else np.asarray(mount_a_m, float)
         self.fs = node.number("internal_rate_hz", gt=0)
         self.rot = small_rotation(np.radians(node.array("misalignment_deg", shape=(3,))))
         self.acc_range = node.number("accel_range_mps2", gt=0)

@@ -39,11 +39,38 @@ def load_sensor_config(path: str | Path | None = None) -> ConfigNode:
     return load_yaml(Path(path) if path else config_path("sensors.yaml"))
 
 
+def bike_geometry(bike_path: str | Path | None = None) -> dict:
+    """Sensor-relevant geometry from the bike file, so the sensors and the plant share one source:
+    IMU mount (geometry.imu), fork top-out q1 (front_suspension.spring.travel_m: q1 is the extension from
+    fully compressed), swing-arm angle at full extension (rear_suspension.q2_full_extension_rad) and the
+    rear stroke sensor's A/B/C (rear_suspension.stroke_sensor). Keys absent from the bike file (or no
+    file) fall back to configs/sensors.yaml."""
+    path = Path(bike_path) if bike_path else config_path("bikes", "cbr600rr.yaml")
+    if not path.exists():
+        return {}
+    node = load_yaml(path)
+    out: dict = {"source": str(path)}
+    geo = node.child("geometry", default={})
+    if "imu" in geo:
+        out["imu_mount_a_m"] = geo.array("imu", shape=(3,))
+    fs = node.child("front_suspension", default={}).child("spring", default={})
+    if "travel_m" in fs:
+        out["q1_topout_m"] = fs.number("travel_m", gt=0)
+    rs = node.child("rear_suspension", default={})
+    if "q2_full_extension_rad" in rs:
+        out["q2_topout_rad"] = rs.number("q2_full_extension_rad")
+    ss = rs.child("stroke_sensor", default={})
+    if all(k in ss for k in ("a_mm", "b_mm", "c_mm")):
+        out["rear_abc_mm"] = tuple(ss.number(k, gt=0) for k in ("a_mm", "b_mm", "c_mm"))
+    return out
+
+
 class SensorSuite:
     """``measure(truth) -> {column: array}`` with ``t_s`` and every channel of channels.yaml."""
 
     def __init__(self, origin: GeoOrigin, seed: int = 0, mods: SensorModifications | None = None,
-                 config: ConfigNode | None = None, drivetrain: Drivetrain | None = None):
+                 config: ConfigNode | None = None, drivetrain: Drivetrain | None = None,
+                 bike_path: str | Path | None = None):
         self.cfg = config or load_sensor_config()
         self.origin = origin
         self.seed = int(seed)
@@ -58,9 +85,12 @@ class SensorSuite:
         self.bits = adc.integer("bits", ge=8, le=24)
         self.noise_digits = adc.number("noise_digits_rms", ge=0)
         f, r, s = self.cfg.child("fork"), self.cfg.child("rear"), self.cfg.child("steering")
-        self.fork_geom = ForkGeometry(f.number("q1_topout_m", gt=0))
-        self.rear_geom = RearStrokeGeometry(r.number("a_mm", gt=0), r.number("b_mm", gt=0), r.number("c_mm", gt=0),
-                                            r.number("q2_topout_rad"))
+        bike = bike_geometry(bike_path)
+        self.imu_mount = bike.get("imu_mount_a_m", self.cfg.child("imu").array("mount_a_m", shape=(3,)))
+        self.fork_geom = ForkGeometry(bike.get("q1_topout_m", f.number("q1_topout_m", gt=0)))
+        abc = bike.get("rear_abc_mm", (r.number("a_mm", gt=0), r.number("b_mm", gt=0), r.number("c_mm", gt=0)))
+        self.rear_geom = RearStrokeGeometry(*abc, bike.get("q2_topout_rad", r.number("q2_topout_rad")))
+        self.bike_source = bike.get("source", "")
         self.steer_geom = SteeringDamperGeometry(s.number("arm_radius_mm", gt=0), s.number("damper_length_mm", gt=0))
 
     def _adc(self, section: str, full_scale_key: str = "full_scale_mm") -> AdcChannel:
@@ -85,7 +115,7 @@ class SensorSuite:
         rng = lambda name: sensor_rng(self.seed, name)
 
         imu = Imu(self.cfg.child("imu"), rng("imu_accel"), rng("imu_gyro"), self.mods.gyro_bias_radps,
-                  self.mods.vibration)
+                  self.mods.vibration, mount_a_m=self.imu_mount)
         out.update({k: v[:n_out] for k, v in imu.measure(truth).items()})
 
         for col, section, angle, scale in (

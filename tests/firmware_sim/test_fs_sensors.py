@@ -75,8 +75,9 @@ def test_imu_steady_turn_gravity_centripetal_and_mount_offset(turn):
     turn centre at its own horizontal distance; specific force = a - g, rotated into the leaned frame."""
     truth, info = turn
     cfg = quiet_config()
-    out = SensorSuite(ORIGIN, seed=0, config=cfg).measure(truth)
-    r_imu = cfg.child("imu").array("mount_a_m")
+    ss = SensorSuite(ORIGIN, seed=0, config=cfg)
+    out = ss.measure(truth)
+    r_imu = ss.imu_mount
     i = 2000
     j = 2 * i + 1
     yaw, roll = truth.yaw_rad[j], truth.roll_rad[j]
@@ -192,6 +193,21 @@ def test_rear_stroke_geometry():
     np.testing.assert_allclose(g.q2_rad(s), q2, atol=1e-12)
 
 
+def test_geometry_shared_with_the_bike_file(tmp_path):
+    from observer.config import config_path, load_yaml
+    bike = config_path("bikes", "cbr600rr.yaml")
+    if not bike.exists():
+        pytest.skip("no CBR600RR bike file")
+    node = load_yaml(bike)
+    ss = SensorSuite(ORIGIN, 0)
+    assert ss.rear_geom.q2_topout_rad == node.child("rear_suspension").number("q2_full_extension_rad")
+    np.testing.assert_array_equal(ss.imu_mount, node.child("geometry").array("imu"))
+    assert ss.fork_geom.q1_topout_m == node.child("front_suspension").child("spring").number("travel_m")
+    # without a bike file the sensors.yaml fallbacks are used
+    alone = SensorSuite(ORIGIN, 0, bike_path=tmp_path / "none.yaml")
+    assert alone.rear_geom.q2_topout_rad == load_sensor_config().child("rear").number("q2_topout_rad")
+
+
 def test_steering_damper_geometry():
     g = SteeringDamperGeometry(65.0, 260.0)
     d = np.radians(np.linspace(-27, 27, 55))
@@ -205,12 +221,12 @@ def test_steering_damper_geometry():
 def test_strokes_and_pressures_in_the_chain():
     truth = straight(lambda t: np.full_like(t, 10.0), duration_s=0.5)
     truth.brake_front_bar[:] = 12.345
-    out = SensorSuite(ORIGIN, 0, config=quiet_config()).measure(truth)
-    cfg = load_sensor_config()
-    q1_top = cfg.child("fork").number("q1_topout_m")
+    ss = SensorSuite(ORIGIN, 0, config=quiet_config())
+    out = ss.measure(truth)
+    q1_top = ss.fork_geom.q1_topout_m
     assert out["fork_mm"][10] == pytest.approx(1000 * (q1_top - 0.08), abs=150 / 65535)
-    assert out["rear_stroke_mm"][10] == pytest.approx(RearStrokeGeometry(q2_topout_rad=cfg.child("rear").number(
-        "q2_topout_rad")).stroke_mm(0.15), abs=75 / 65535)
+    assert out["rear_stroke_mm"][10] == pytest.approx(ss.rear_geom.stroke_mm(0.15), abs=75 / 65535)
+    assert ss.rear_geom.stroke_mm(0.15) > 5.0
     assert out["steer_stroke_mm"][10] == pytest.approx(0.0, abs=75 / 65535)
     assert out["brake_front_bar"][10] == pytest.approx(12.345, abs=100 / 65535)
     assert out["throttle_pct"][10] == pytest.approx(30.0, abs=0.01)

@@ -86,7 +86,8 @@ def run(args) -> int:
     from firmware_sim.rider import Rider
     from firmware_sim.scenarios import ScenarioRider
     from firmware_sim.simulate import run_simulation
-    rider = (Rider(track, seed=args.seed, n_laps=args.laps) if args.scenario == "lap"
+    ridden = apply_to_track(track, effects)           # the rider knows the hills of his circuit
+    rider = (Rider(ridden, seed=args.seed, n_laps=args.laps) if args.scenario == "lap"
              else ScenarioRider(args.scenario))
     plant = make_plant(track, plant_modifications(effects, float(track.heading(track.start_finish_s_m))))
     result = run_simulation(plant, rider, track, effects=effects, seed=args.seed, scenario=args.scenario,

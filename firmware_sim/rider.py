@@ -11,8 +11,8 @@ Speed profile, forward-backward pass on a distance grid (the classic quasi-stead
     a_lat_max   = min(mu_y (1 - margin) g, g tan(phi_max))           (friction ellipse semi-axis)
     v_lat(s)    = sqrt(a_lat_max / |kappa(s)|)                        (cornering limit)
     ellipse     = sqrt(1 - (v^2 kappa / a_lat_max)^2)                 (longitudinal share left)
-    a_drive(v)  = min(F_engine(v)/m, mu_x (1 - margin) g, a_wheelie) * ellipse - F_drag(v)/m
-    a_brake(v)  = min(mu_x (1 - margin) g, a_stoppie) * ellipse + F_drag(v)/m
+    a_drive(v)  = min(F_engine(v)/m, mu_x (1 - margin) g, a_wheelie) * ellipse - F_drag(v)/m - g sin(grade)
+    a_brake(v)  = min(mu_x (1 - margin) g, a_stoppie) * ellipse + F_drag(v)/m + g sin(grade)
     forward:  v_{i+1}^2 = v_i^2 + 2 ds a_drive(v_i);  backward: v_{i-1}^2 = v_i^2 + 2 ds a_brake(v_i)
 
 starting at the global minimum of v_lat so the closed lap is consistent; v = min(forward, backward).
@@ -253,6 +253,7 @@ def plan_speed_profile(track: Track, params: RiderParams, variation: LapVariatio
 
     a_lat, a_brk = lim.a_lat_max, lim.a_brake
     kap = kappa.tolist()
+    gg = (g * np.sin(np.arctan(track.grade(s[:-1])))).tolist()    # gravity along the road (uphill > 0)
     vl = v_lat.tolist()
     vf = list(vl)
     vb = list(vl)
@@ -264,12 +265,12 @@ def plan_speed_profile(track: Track, params: RiderParams, variation: LapVariatio
     for k in range(1, n + 1):          # forward (acceleration) pass around the loop
         i, j = (i0 + k - 1) % n, (i0 + k) % n
         v = vf[i]
-        a = max(lookup(drive_tab, v) * ellipse(v, kap[i]) - lookup(drag_tab, v), 0.0)
+        a = max(lookup(drive_tab, v) * ellipse(v, kap[i]) - lookup(drag_tab, v) - gg[i], 0.0)
         vf[j] = min(vl[j], (v * v + 2 * ds * a) ** 0.5)
     for k in range(1, n + 1):          # backward (braking) pass
         i, j = (i0 - k + 1) % n, (i0 - k) % n
         v = vb[i]
-        a = a_brk * ellipse(v, kap[i]) + lookup(drag_tab, v)
+        a = max(a_brk * ellipse(v, kap[i]) + lookup(drag_tab, v) + gg[i], 0.0)
         vb[j] = min(vl[j], (v * v + 2 * ds * a) ** 0.5)
     vf, vb = np.array(vf), np.array(vb)
     v = np.minimum(vf, vb)

@@ -188,3 +188,14 @@ def test_fast_projection_matches_exact(track):
         s2, l2 = track.project_near(float(x[0]), float(y[0]), (s + rng.uniform(-15, 15)) % track.length_m)
         assert abs((s2 - s + track.length_m / 2) % track.length_m - track.length_m / 2) < 5e-4
         assert l2 == pytest.approx(lat, abs=5e-4)
+
+
+def test_grade_slows_the_climbs(track, params, profile):
+    hilly = track.with_elevation("nutts_8m", scale=3.0)
+    p = plan_speed_profile(hilly, params)
+    grade = hilly.grade(p.s_m)
+    # on a long climb the bike accelerates less than on the flat
+    climb = (grade > 0.02) & (profile.ax_mps2 > 0.5) & (p.ax_mps2 > 0)
+    assert climb.sum() > 20
+    assert np.mean(p.ax_mps2[climb]) < np.mean(profile.ax_mps2[climb])
+    assert p.lap_time_s != pytest.approx(profile.lap_time_s, abs=1e-3)

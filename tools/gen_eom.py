@@ -26,11 +26,13 @@ Frames (ISO; the thesis's frames of Table 4.4 with axes renamed 1->x, 3->-y, 2->
     F = A Ry(-eps) Rz(q11) Ry(eps)   steering assembly, rotation q11 about the steering axis
     wheels: D-wheel spins u6 about B's y, G-wheel spins u5 about F's y (relative to the carrier).
 
-Tyre contact (torus crown of radius rc, wheel radius R; knife edge rc = 0): with a the wheel's axle
-unit vector in N, n = z, sin(gamma) = a.n, the in-plane downward unit vector
-r = (-n + (a.n) a)/cos(gamma); the contact point is S = c + (R - rc) r - (rc - q) n with q the tyre
-deflection along the road normal (q3 front, q4 rear). For the rear wheel this is inverted to place
-the wheel centre above the rear contact point T = (q7, q8, 0).
+Tyre contact (thesis 5.5 profile, PROFILE_KEYS; a torus crown of radius rc is a special case and the
+knife edge rc = 0): with a the wheel's axle unit vector in N, n = z, camber sin(gamma) = a.n, the wheel
+frame z_W = (n - (a.n) a)/cos(gamma), the loaded contact point is
+    S = c + (y(gamma) + q sin(gamma)) a - (z(gamma) - q cos(gamma)) z_W
+(observer/tyre/profile.py loaded_contact), q the tyre deflection along the road normal (q3 front,
+q4 rear). For the rear wheel this is inverted to place the wheel centre from the rear contact point
+T = (q7, q8, 0), whose camber is the roll q9.
 
 Usage: python tools/gen_eom.py [--out DIR]   (default observer/model/generated)
 """
@@ -45,8 +47,12 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 # Parameter vector layout (computed from the bike file by observer/model/params.py).
-PARAM_NAMES = (
-    "R_r", "rc_r", "R_f", "rc_f",          # wheel radii and crown radii
+# Tyre profile per wheel (thesis 5.5, eqs. 5.18-5.19, plus exact torus terms): contact point in the
+# wheel frame W (x heading, y axle, z in-plane up) of the unloaded tyre at camber g is (0, y(g), -z(g)),
+#   y(g) = b1 g^5 + b2 g^3 + b3 g + bs sin g,    z(g) = c1 g^6 + c2 g^4 + c3 g^2 + c4 + cc cos g;
+# a torus of wheel radius R and crown radius rc is bs = -rc, c4 = R - rc, cc = rc (others 0).
+PROFILE_KEYS = ("b1", "b2", "b3", "bs", "c1", "c2", "c3", "c4", "cc")
+PARAM_NAMES = tuple(f"{k}_r" for k in PROFILE_KEYS) + tuple(f"{k}_f" for k in PROFILE_KEYS) + (
     "L_sa",                                 # swing-arm length, pivot P to rear axle
     "eps",                                  # caster angle (steering axis tilt back from A's z)
     "H_x", "H_y", "H_z",                    # steering-axis point H relative to P, A axes
@@ -101,10 +107,18 @@ def derive():
     E = ry(-p["eps"])
     R_F = R_A * E * rz(q11) * E.T
 
-    # Rear wheel: centre above the rear contact point T (torus crown, deflection q4 along the normal).
+    def profile(w, g, sg, cg_):
+        b = lambda k: p[f"{k}_{w}"]
+        y = b("b1") * g**5 + b("b2") * g**3 + b("b3") * g + b("bs") * sg
+        z = b("c1") * g**6 + b("c2") * g**4 + b("c3") * g**2 + b("c4") + b("cc") * cg_
+        return y, z
+
+    # Rear wheel: centre placed from the rear contact point T; the rear camber is the roll q9.
     T = sp.Matrix([q7, q8, 0])
-    d_up = R_D * ez                                    # in the rear-wheel plane, perpendicular to axle
-    c_r = T + (p["R_r"] - p["rc_r"]) * d_up + (p["rc_r"] - q4) * ez
+    d_up = R_D * ez                                    # wheel frame z: in-plane, perpendicular to axle
+    d_ax = R_D * ey                                    # wheel frame y: the axle
+    yr, zr = profile("r", q9, sp.sin(q9), sp.cos(q9))
+    c_r = T - (yr + q4 * sp.sin(q9)) * d_ax + (zr - q4 * sp.cos(q9)) * d_up
     P = c_r + p["L_sa"] * (R_B * ex)                   # rear axle is at (-L_sa, 0, 0) in B from P
     H = P + R_A * vec("H_x", "H_y", "H_z")
     s_f = vec("s_x", "s_y", "s_z")
@@ -114,12 +128,13 @@ def derive():
     com_C = H + R_F * (vec("cC_x", "cC_y", "cC_z") + (p["q1_ref"] - q1) * s_f)
     com_F = H + R_F * vec("cF_x", "cF_y", "cF_z")
 
-    # Front contact point S and the constraint g = S_z = 0 (4.8.1).
+    # Front contact point S (camber gamma1 = asin(axle . n), 4.4.3) and the constraint g = S_z = 0 (4.8.1).
     a_f = R_F * ey
     az = a_f[2]
     cg = sp.sqrt(1 - az**2)
-    r_down = (-ez + az * a_f) / cg
-    S = c_f + (p["R_f"] - p["rc_f"]) * r_down - (p["rc_f"] - q3) * ez
+    z_w = (ez - az * a_f) / cg
+    yf, zf = profile("f", sp.asin(az), az, cg)
+    S = c_f + (yf + q3 * az) * a_f - (zf - q3 * cg) * z_w
     g = S[2]
 
     points = {"P": P, "A": com_A, "B": com_B, "C": com_C, "F": com_F, "D": c_r, "G": c_f,

@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
-from observer.model.generated.kinematics_gen import constraint_g, kinematics
+from observer.model.generated.kinematics_gen import PARAM_NAMES, constraint_g, kinematics
 from observer.model.layout import N_DOF, N_INPUT
 
 # Body -> index into generated POINT_NAMES / ROT_NAMES / FRAME_NAMES (see kinematics_gen.py)
@@ -38,6 +38,8 @@ _BODY_FRAME = np.array([1, 2, 3, 3, 2, 3])     # carrier frame for the inertia: 
 _PT_P, _PT_D, _PT_G, _PT_S, _PT_T = 0, 5, 6, 7, 8
 _ROT_A, _ROT_D, _ROT_G = 0, 3, 4
 _FR_A, _FR_B, _FR_F = 1, 2, 3
+_P_EPS = PARAM_NAMES.index("eps")
+_P_H = PARAM_NAMES.index("H_x")
 
 # Kinematic outputs (out vector of evaluate()).
 KIN_NAMES = (
@@ -234,8 +236,8 @@ def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
     dST = pos[_PT_S] - pos[_PT_T]
     kin[6] = math.sqrt(dST[0] ** 2 + dST[1] ** 2)
     # trail: steering-axis ground intersection ahead of S along the front heading
-    eax = RA @ np.array([-math.sin(p[5]), 0.0, math.cos(p[5])])
-    Hn = pos[_PT_P] + RA @ p[6:9]
+    eax = RA @ np.array([-math.sin(p[_P_EPS]), 0.0, math.cos(p[_P_EPS])])
+    Hn = pos[_PT_P] + RA @ p[_P_H:_P_H + 3]
     Xg = Hn - (Hn[2] / eax[2]) * eax
     kin[7] = (Xg - pos[_PT_S]) @ xf
     kin[8], kin[9], kin[10] = vS @ xf, vS @ yf, vS[2]

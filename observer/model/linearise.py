@@ -189,7 +189,7 @@ def _shape_groups(model, vec, lam, params, slip_rows=None):
     """Displacement-equivalent amplitudes per group (module docstring); with slip_rows (_slip_rows) also
     the lateral slip of the wheel material points at the contacts over |lambda| and the wheelbase."""
     wb = float(np.linalg.norm(params.points_ref["G"] - params.points_ref["D"]))
-    L = params.p[4]
+    L = params.swingarm_length_m
     d = {}
     for i, r in enumerate(model.pos):
         d[r] = vec[i]
@@ -238,7 +238,7 @@ def name_modes(model, lam, vecs, xr0):
                 dq = np.array([d.get(r, 0.0) for r in range(1, 12)], complex)
                 dz = abs(VA[0] @ dq)
                 dmu = abs(VA[1] @ dq) * 0.5 * float(np.linalg.norm(bp.points_ref["G"] - bp.points_ref["D"]))
-                stroke = abs(d.get(1, 0.0)) + bp.p[4] * abs(d.get(2, 0.0))
+                stroke = abs(d.get(1, 0.0)) + bp.swingarm_length_m * abs(d.get(2, 0.0))
                 name = "wheel_hop" if stroke > dz + dmu else "suspension"
         if name:
             cands.setdefault(name, []).append((abs(l), k))
@@ -266,12 +266,34 @@ def _frame_rows(q0, bp, h=1e-7):
     return rows
 
 
+def _eig(model, A, rel_tol=1e-7):
+    """Eigen-decomposition; when the lateral and in-plane blocks decouple (straight running: the bike's
+    symmetry) each block is solved alone, so that coincident eigenvalues of the two (e.g. capsize at its
+    critical speed and the neutral speed mode, both 0) keep clean shapes."""
+    lat_names = {"q9", "q11", "v_lat", "u9", "u10", "u11"}
+    lat = np.array([n in lat_names or n.startswith("tyre") for n in model.names])
+    if lat.all() or not lat.any():
+        return linalg.eig(A)
+    scale = np.abs(A).max()
+    if max(np.abs(A[np.ix_(lat, ~lat)]).max(), np.abs(A[np.ix_(~lat, lat)]).max()) > rel_tol * scale:
+        return linalg.eig(A)
+    n = A.shape[0]
+    lam, vecs = [], []
+    for blk in (lat, ~lat):
+        l, v = linalg.eig(A[np.ix_(blk, blk)])
+        full = np.zeros((n, len(l)), complex)
+        full[blk] = v
+        lam.append(l)
+        vecs.append(full)
+    return np.concatenate(lam), np.hstack(vecs)
+
+
 def modes(params, law, speed_mps: float, roll_rad: float = 0.0, locked=None):
     """Steady state, Jacobian, eigenvalues, named modes at one operating point."""
     model = ReducedModel(params, law, locked)
     xr0, extra, info = steady_state(model, speed_mps, roll_rad)
     A = jacobian(model, xr0, extra)
-    lam, vecs = linalg.eig(A)
+    lam, vecs = _eig(model, A)
     order = np.argsort(-lam.real)
     lam, vecs = lam[order], vecs[:, order]
     named = name_modes(model, lam, vecs, xr0)

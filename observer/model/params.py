@@ -21,6 +21,8 @@ import numpy as np
 from observer.config import ConfigError, ConfigNode, load_yaml
 from observer.model.generated.kinematics_gen import PARAM_NAMES
 
+PROFILE_KEYS = ("b1", "b2", "b3", "bs", "c1", "c2", "c3", "c4", "cc")   # tools/gen_eom.py
+
 # Mass-bearing bodies, in the order of the arrays in BikeParams (and observer/model/kane.py).
 BODY_NAMES = ("A", "B", "C", "F", "D", "G")
 BODY_KEYS = ("main_frame_A", "swingarm_B", "fork_lower_C", "steering_F", "rear_wheel_D", "front_wheel_G")
@@ -36,6 +38,13 @@ class TyreGeometry:
     vertical_damping_nspm: float
     linear: dict            # linear_tyre parameters (per-load stiffnesses, relaxation length)
     tir: Path | None
+    contact_profile: str    # "torus" (radius, crown radius) or "tir" (.tir [MC_PROFILE], 5.5)
+    profile: np.ndarray     # PROFILE_KEYS coefficients of the contact point y(gamma), z(gamma)
+
+    @property
+    def upright_radius_m(self) -> float:
+        """Unloaded wheel-centre height above the contact, upright: z(0)."""
+        return float(self.profile[7] + self.profile[8])
 
 
 @dataclass
@@ -57,6 +66,10 @@ class BikeParams:
     locked: tuple[int, ...] = ()     # q-numbers locked by the analysis tools
     sections: dict = field(default_factory=dict)   # raw ConfigNodes owned by the force modules
     points_ref: dict = field(default_factory=dict)  # reference-pose points (ISO, m) for reports
+
+    @property
+    def swingarm_length_m(self) -> float:
+        return float(self.p[PI["L_sa"]])
 
     @property
     def total_mass_kg(self) -> float:
@@ -96,13 +109,29 @@ def _tyre(node: ConfigNode) -> TyreGeometry:
     linear = {k: lin.number(k, ge=0.0) for k in ("cornering_stiffness_per_rad", "camber_stiffness_per_rad",
                                                  "longitudinal_stiffness", "relaxation_length_m")
               if k in lin}
+    radius = node.number("radius_m", gt=0.0)
+    rc = node.number("crown_radius_m", ge=0.0)
+    if rc >= radius:
+        raise node.error("crown_radius_m", f"a crown radius smaller than radius_m ({radius})", rc)
+    tir = node.path_value("tir") if "tir" in node else None
+    kind = node.string("contact_profile", "tir" if tir is not None else "torus", choices=("torus", "tir"))
+    prof = np.zeros(len(PROFILE_KEYS))
+    if kind == "torus":
+        prof[PROFILE_KEYS.index("bs")] = -rc
+        prof[PROFILE_KEYS.index("c4")] = radius - rc
+        prof[PROFILE_KEYS.index("cc")] = rc
+    else:
+        if tir is None:
+            raise node.error("contact_profile", "a 'tir' file when contact_profile is tir")
+        from observer.tyre.profile import TyreProfile
+        tp = TyreProfile.from_tir(tir)
+        prof[0:3] = tp.b
+        prof[4:8] = tp.c
     return TyreGeometry(
-        radius_m=node.number("radius_m", gt=0.0),
-        crown_radius_m=node.number("crown_radius_m", ge=0.0),
+        radius_m=radius, crown_radius_m=rc,
         vertical_stiffness_npm=node.number("vertical_stiffness_npm", gt=0.0),
         vertical_damping_nspm=node.number("vertical_damping_nspm", ge=0.0),
-        linear=linear,
-        tir=node.path_value("tir") if "tir" in node else None,
+        linear=linear, tir=tir, contact_profile=kind, profile=prof,
     )
 
 
@@ -152,9 +181,11 @@ def bike_from_node(root: ConfigNode) -> BikeParams:
     pose = root.child("reference_pose", {})
     q3_ref = pose.number("tyre_defl_front_m", 0.0, ge=0.0)
     q4_ref = pose.number("tyre_defl_rear_m", 0.0, ge=0.0)
-    if abs(Dp[2] - (rear.radius_m - q4_ref)) > 2e-3 or abs(Dp[0]) > 2e-3:
+    h_rear = rear.upright_radius_m - q4_ref
+    if abs(Dp[2] - h_rear) > 2e-3 or abs(Dp[0]) > 2e-3:
         raise geo.error("rear_axle", f"the rear wheel centre above the rear contact at the origin, "
-                        f"height radius - deflection = {rear.radius_m - q4_ref:.4f} m", Dp.tolist())
+                        f"height z(0) - deflection = {h_rear:.4f} m ({rear.contact_profile} profile)",
+                        Dp.tolist())
 
     bodies = root.child("bodies")
     mass = np.zeros(6)
@@ -181,10 +212,9 @@ def bike_from_node(root: ConfigNode) -> BikeParams:
         for a, c in zip("xyz", v):
             p[PI[f"{prefix}_{a}"]] = c
 
-    p[PI["R_r"]], p[PI["rc_r"]] = rear.radius_m, rear.crown_radius_m
-    p[PI["R_f"]], p[PI["rc_f"]] = front.radius_m, front.crown_radius_m
-    if rear.crown_radius_m >= rear.radius_m or front.crown_radius_m >= front.radius_m:
-        raise tyres.error("crown_radius_m", "a crown radius smaller than the wheel radius")
+    for k, key in enumerate(PROFILE_KEYS):
+        p[PI[f"{key}_r"]] = rear.profile[k]
+        p[PI[f"{key}_f"]] = front.profile[k]
     p[PI["L_sa"]], p[PI["eps"]], p[PI["q1_ref"]] = L_sa, eps, q1_ref
     put("H", Hp - Pp)
     put("QH", Qp - Hp)

@@ -174,3 +174,30 @@ def test_imu_reads_gravity_at_rest(moto):
     acc, sf, w = kane.imu_kinematics(q, np.zeros(11), np.zeros(11), moto)
     assert np.allclose(acc, 0) and np.allclose(w, 0)
     assert np.allclose(sf, [0, 0, G], atol=1e-5)   # mu ~ 0 in the reference pose
+
+
+def test_contact_migrates_along_the_tir_profile():
+    """With contact_profile tir (thesis Tables 5.9/5.10) the rear contact point sits, in the wheel frame,
+    at observer.tyre.profile.TyreProfile.loaded_contact(gamma, q4), and the front one on the road."""
+    from pathlib import Path
+
+    from observer.model.params import load_bike
+    from observer.tyre.profile import TyreProfile
+
+    root = Path(__file__).resolve().parents[2]
+    bp = load_bike(root / "configs/bikes/cbr600rr.yaml")
+    if bp.rear.contact_profile != "tir":
+        pytest.skip("cbr600rr tyres do not use the .tir profile")
+    prof = TyreProfile.from_tir(bp.rear.tir)
+    from observer.model.generated.kinematics_gen import kinematics
+    for roll in np.radians([0.0, 20.0, 50.0]):
+        q = bp.q_reference()
+        q[8], q[3] = roll, 0.008
+        mu, _ = kane.solve_mu(q, bp.p, 0.0)
+        pos, rot = np.empty((9, 3)), np.empty((4, 3, 3))
+        kinematics(np.r_[q, mu], np.zeros(12), bp.p, pos, np.empty((9, 3, 12)), np.empty((9, 3)),
+                   np.empty((5, 3, 12)), np.empty((5, 3)), rot, np.empty(13))
+        rW = rot[0].T @ (pos[8] - pos[5])             # T - rear centre in the rear-wheel frame D
+        y, z = prof.loaded_contact(roll, 0.008)
+        assert np.allclose(rW, [0.0, y, -z], atol=1e-12)
+        assert abs(pos[7, 2]) < 1e-12                 # front contact on the road

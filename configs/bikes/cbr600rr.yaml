@@ -71,12 +71,23 @@ tyres:
     crown_radius_m: 0.06             # [S] rc_FW (120/70 section, same as [S])
     vertical_stiffness_npm: 130000.0 # [S] c_z_FW (= the .tir VERTICAL_STIFFNESS)
     vertical_damping_nspm: 800.0     # [S] d_z_FW
+    linear:                          # observer.model.linear_tyre (analysis only): slopes of the tuned .tir's
+                                     # MF 6.2 (observer.tyre.mf62_scalar) at the static 1311 N, 20 m/s, zero slip
+      cornering_stiffness_per_rad: 41.31     # |Kya| / Fz
+      camber_stiffness_per_rad: 0.906        # -dFy/dgamma / Fz (camber thrust towards the lean)
+      longitudinal_stiffness: 20.47          # Kxk / Fz
+      relaxation_length_m: 0.339             # sigma_y
   rear:
     tir: ../tyres/dunlop_d211_rear_tuned.tir    # [T] tuned set (initial: dunlop_d211_rear_initial.tir)
     radius_m: 0.3204                 # [T] 5: circumference 2013 mm
     crown_radius_m: 0.09             # [S] rc_RW 0.095 for a 190/50, x 180/190 for the thesis's 180/55
     vertical_stiffness_npm: 141000.0 # [S] c_z_RW (= the .tir VERTICAL_STIFFNESS)
     vertical_damping_nspm: 800.0     # [S] d_z_RW
+    linear:                          # as the front, at the static 1338 N
+      cornering_stiffness_per_rad: 26.12
+      camber_stiffness_per_rad: 0.752
+      longitudinal_stiffness: 25.20
+      relaxation_length_m: 0.175
 
 # ---- force modules (observer/forces, issue 5) ---------------------------------------------------
 front_suspension:                    # [T] 4.5.1; both fork legs together; stroke from full extension

@@ -170,3 +170,17 @@ def test_replay_rejects_time_outside_the_tick_frame(tmp_path):
     write_log(p, synthetic_log(0.01, t0=-1.0))
     with pytest.raises(ValueError, match=r"neg.csv:2: t_s = -1.0 outside the logger time range"):
         encode_log(read_log(p))
+
+
+def test_offline_samples_equal_the_daemon_samples(log_csv, log_data):
+    from observer.io.offline import iter_samples, run_offline
+    core = RecordingCore()
+    run_pipeline(log_csv, None, core, speed=None)
+    offline = list(iter_samples(log_data))
+    assert len(offline) == len(core.samples)
+    for a, b in zip(offline, core.samples):
+        assert a.t_s == b.t_s and a.tick == b.tick and a.flags == b.flags
+        assert np.array_equal(a.values, b.values) and np.array_equal(a.fresh, b.fresh)
+    est = run_offline(log_data, KinematicObserver.from_config())
+    assert len(est["t_s"]) == log_data.n_rows and set(ESTIMATE_NAMES) <= set(est)
+    assert np.all(np.isfinite(est["speed_mps"])) and np.all(np.isnan(est["fy_rear_n"]))

@@ -218,13 +218,16 @@ class LimitModel:
         u = (v * v * np.abs(kappa) / self.a_lat_max) ** 2
         return np.sqrt(np.clip(1.0 - u, 0.0, 1.0))
 
-    def accel(self, v, kappa):
-        f = self.engine_force_n(v)[0] if np.ndim(v) == 0 else self.engine_force_n(v)
+    def accel(self, v, kappa, grade=0.0):
+        """Largest forward acceleration at speed v on curvature kappa (flat unless grade given)."""
+        v = np.asarray(v, dtype=float)
+        f = self.engine_force_n(v).reshape(v.shape)
         a = np.minimum(np.minimum(f / self.mass * self.drive_scale, self.a_x_grip), self.a_wheelie)
-        return a * self.ellipse(v, kappa) - self.drag_n(v) / self.mass
+        return a * self.ellipse(v, kappa) - self.drag_n(v) / self.mass - self.g * np.sin(np.arctan(grade))
 
-    def decel(self, v, kappa):
-        return self.a_brake * self.ellipse(v, kappa) + self.drag_n(v) / self.mass
+    def decel(self, v, kappa, grade=0.0):
+        """Largest deceleration (positive) at speed v on curvature kappa."""
+        return self.a_brake * self.ellipse(v, kappa) + self.drag_n(v) / self.mass + self.g * np.sin(np.arctan(grade))
 
 
 def plan_speed_profile(track: Track, params: RiderParams, variation: LapVariation = LapVariation(),

@@ -199,3 +199,15 @@ def test_grade_slows_the_climbs(track, params, profile):
     assert climb.sum() > 20
     assert np.mean(p.ax_mps2[climb]) < np.mean(profile.ax_mps2[climb])
     assert p.lap_time_s != pytest.approx(profile.lap_time_s, abs=1e-3)
+
+
+def test_profile_follows_the_limits_where_it_accelerates(profile, params):
+    """Where the bike accelerates and is not cornering-limited, dv^2/ds/2 equals the drive limit."""
+    lim = LimitModel(params)
+    v, ax, k = profile.v_mps, profile.ax_mps2, profile.kappa_per_m
+    straight_accel = (ax > 0.3) & (np.abs(k) < 1e-6)
+    assert straight_accel.sum() > 100
+    ratio = ax[straight_accel] / lim.accel(v[straight_accel], 0.0)
+    # the central-difference ax blurs the kinks of the gear envelope and the ends of each run
+    assert np.mean(np.abs(ratio - 1) < 0.05) > 0.97
+    assert np.median(ratio) == pytest.approx(1.0, abs=0.01)

@@ -115,10 +115,13 @@ def test_qemu_command_has_no_network_no_kvm_and_a_readonly_root(tmp_path):
     joined = " ".join(cmd)
     assert "-nic none" in joined and "-cpu max" in joined and "accel=tcg" in joined
     assert "-enable-kvm" not in joined
-    root = cmd[cmd.index("-fsdev") + 1]
+    fsdevs = {a.split(",")[1]: a for a, b in zip(cmd[1:], cmd) if b == "-fsdev"}
+    assert set(fsdevs) == {"id=hostroot", "id=vmout", "id=vmcache"}
+    root = fsdevs["id=hostroot"]
     assert "path=/," in root and "readonly=on" in root and "multidevs=remap" in root
-    out = cmd[len(cmd) - cmd[::-1].index("-fsdev")]
-    assert f"path={tmp_path}," in out and "readonly" not in out
+    assert f"path={tmp_path}," in fsdevs["id=vmout"] and "readonly" not in fsdevs["id=vmout"]
+    assert "readonly" not in fsdevs["id=vmcache"]
+    assert cmd.count("virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot") == 1
 
 
 def test_crc8_sae_j1850_check_value_and_candump_parser(tmp_path):
@@ -161,3 +164,103 @@ def test_vm_boots_and_carries_frames_on_vcan0(tmp_path):
     assert dump[1::3] == ["vcan0", "vcan0"] and dump[2::3] == ["123#DEADBEEF", "1ABCDEF0#0102"]
     assert any("vcan0:" in l and "UP" in l for l in lines)
     assert any("qlen 1000" in l for l in lines)
+
+
+# -- run-integration's checks, on frame logs made here (no VM): each passes on a correct bus
+# -- record and fails on a broken one.
+
+@pytest.fixture(scope="module")
+def ri():
+    return _load_run_integration()
+
+
+@pytest.fixture()
+def bus_record(tmp_path, ri):
+    """A work dir as the VM leaves it, for 50 ms of log: CSV, expected frames, and a candump log
+    holding those frames plus 10 status frames whose CRC the foundation's crc8_j1850 computed."""
+    import cantools
+    from observer.io.csvlog import read_log, write_log
+    from observer.io.dbc import crc8_j1850
+    from observer.io.replay import encode_log, write_candump
+    from observer.io.synthetic import synthetic_log
+
+    write_log(tmp_path / ri.CSV_NAME, synthetic_log(0.05, seed=3))
+    plan = encode_log(read_log(tmp_path / ri.CSV_NAME))
+    write_candump(plan, tmp_path / ri.EXPECTED_NAME, channel="vcan0", t0=1000.0)
+    status = cantools.database.load_file(str(ri.OBSERVER_DBC)).get_message_by_name("OBS_STATUS")
+    lines = (tmp_path / ri.EXPECTED_NAME).read_text().splitlines()
+    for k in range(10):
+        values = {s.name: 0 for s in status.signals}
+        values.update(obs_alive_counter=(k + 14) % 16, obs_state=1, obs_bad_frames=k)
+        data = bytearray(status.encode(values))
+        data[0] = crc8_j1850(bytes(data[1:]))
+        lines.insert(5 * k + 3, f"(1000.{k:06d}) vcan0 {status.frame_id:03X}#{data.hex().upper()}")
+    (tmp_path / ri.CANDUMP_NAME).write_text("\n".join(lines) + "\n")
+    return tmp_path
+
+
+def _edit_candump(work, ri, fn):
+    path = work / ri.CANDUMP_NAME
+    path.write_text("\n".join(fn(path.read_text().splitlines())) + "\n")
+
+
+def test_crc8_agrees_with_the_foundation_implementation(ri):
+    import random
+    from observer.io.dbc import crc8_j1850
+    rng = random.Random(5)
+    for _ in range(200):
+        data = bytes(rng.randrange(256) for _ in range(rng.randrange(1, 9)))
+        assert ri.crc8_sae_j1850(data) == crc8_j1850(data)
+
+
+def test_checks_pass_on_a_correct_bus_record(bus_record, ri):
+    for check in (ri.check_no_drops, ri.check_every_replayed_frame, ri.check_cantools_matches_csv,
+                  ri.check_alive_counter, ri.check_crc):
+        ok, detail = check(bus_record)
+        assert ok, (check.__name__, detail)
+    ok, detail = ri.check_cantools_matches_csv(bus_record)
+    assert "40 samples" in detail
+
+
+def test_a_lost_replayed_frame_is_caught(bus_record, ri):
+    _edit_candump(bus_record, ri, lambda ls: [l for i, l in enumerate(ls) if i != 20])
+    assert not ri.check_every_replayed_frame(bus_record)[0]
+    assert not ri.check_cantools_matches_csv(bus_record)[0]
+
+
+def test_a_changed_data_byte_is_caught(bus_record, ri):
+    def flip(lines):
+        i = next(i for i, l in enumerate(lines) if " 112#" in l)     # LOG_SUSPENSION
+        head, data = lines[i].split("#")
+        lines[i] = head + "#" + data[:2] + ("00" if data[2:4] != "00" else "FF") + data[4:]
+        return lines
+    _edit_candump(bus_record, ri, flip)
+    assert not ri.check_every_replayed_frame(bus_record)[0]
+    ok, detail = ri.check_cantools_matches_csv(bus_record)
+    assert not ok and "fork_mm" in detail
+
+
+def test_candump_drop_report_fails_the_drop_check(bus_record, ri):
+    _edit_candump(bus_record, ri, lambda ls: ls + ["DROPCOUNT: dropped 2 CAN frames on 'vcan0' socket (total drops 2)"])
+    assert not ri.check_no_drops(bus_record)[0]
+
+
+def test_alive_counter_jump_and_bad_crc_are_caught(bus_record, ri):
+    status_id = "201#"
+
+    def drop_one_status(lines):
+        idx = [i for i, l in enumerate(lines) if status_id in l]
+        return [l for i, l in enumerate(lines) if i != idx[4]]
+    _edit_candump(bus_record, ri, drop_one_status)
+    ok, detail = ri.check_alive_counter(bus_record)
+    assert not ok and "jump" in detail
+    assert ri.check_crc(bus_record)[0]
+
+    def corrupt(lines):
+        i = next(i for i, l in enumerate(lines) if status_id in l)
+        head, data = lines[i].split("#")
+        lines[i] = head + "#" + data[:-2] + f"{int(data[-2:], 16) ^ 0x01:02X}"
+        return lines
+    _edit_candump(bus_record, ri, corrupt)
+    ok, detail = ri.check_crc(bus_record)
+    assert not ok and "1 of 9 bad" in detail

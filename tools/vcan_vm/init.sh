@@ -2,8 +2,9 @@
 # /init of the vcan_vm initramfs (PID 1 in the guest, busybox sh).
 #
 # 1. loads the virtio/9p modules listed in /modules.order (dependencies first),
-# 2. mounts the host's root (9p tag "hostroot", read-only) on /newroot and the results share
-#    (9p tag "vmout", writable) on /newroot/run/vcan_vm,
+# 2. mounts the host's root (9p tag "hostroot", read-only) on /newroot, the results share
+#    (9p tag "vmout", writable) on /newroot/run/vcan_vm and the cache share (tag "vmcache",
+#    writable, kept between runs) on /newroot/run/vcan_vm_cache,
 # 3. loads the CAN modules, then runs /run/vcan_vm/.job/job.sh chrooted into the host root
 #    (job.sh is written by vcan_vm.py: environment, vcan setup, the user's command),
 # 4. writes the command's exit status to .job/status, syncs and powers off.
@@ -58,6 +59,10 @@ chmod 1777 /newroot/run/tmp
 mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 vmout /newroot/run/vcan_vm \
     || fatal "cannot mount the results share over 9p"
 [ -f /newroot/run/vcan_vm/.job/job.sh ] || fatal "no .job/job.sh in the results share"
+# Persistent guest cache (numba's compiled kernels for the emulated CPU), kept across boots.
+mkdir -p /newroot/run/vcan_vm_cache
+mount -t 9p -o trans=virtio,version=9p2000.L,msize=512000 vmcache /newroot/run/vcan_vm_cache \
+    || say "no cache share; numba compiles from scratch"
 
 for mod in $(cat /modules.can); do
     insmod "/lib/modules/$mod.ko" || fatal "insmod $mod failed"
@@ -71,4 +76,5 @@ echo "$status" > /newroot/run/vcan_vm/.job/status
 say "VCAN_VM_END status=$status"
 sync
 umount /newroot/run/vcan_vm
+umount /newroot/run/vcan_vm_cache 2> /dev/null
 halt_vm

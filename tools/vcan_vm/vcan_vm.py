@@ -18,7 +18,8 @@ whole CAN stack as modules. This tool:
 4. on the host: prints the command's output (serial console, stdout and stderr merged), leaves its
    files in the output directory and exits with the command's status.
 
-Inside the guest: ``$VCAN_VM_OUT`` (= ``/run/vcan_vm``) is the writable share; ``$TMPDIR``
+Inside the guest: ``$VCAN_VM_OUT`` (= ``/run/vcan_vm``) is the writable share; numba's cache
+(``$NUMBA_CACHE_DIR``) is on a third share that persists between boots; ``$TMPDIR``
 (= ``/run/tmp``) and ``$HOME`` (``/run/home``) are on a tmpfs; the rest of the host's file system,
 ``/tmp`` included, is visible read-only at the same paths. ``$VCAN_VM_GUEST`` is ``1``.
 
@@ -62,6 +63,7 @@ ROOT_MODULES = (
 CAN_MODULES = ("can-dev", "vcan", "can", "can-raw")
 
 GUEST_OUT = "/run/vcan_vm"          # where init.sh mounts the results share
+GUEST_CACHE = "/run/vcan_vm_cache"  # where init.sh mounts the persistent cache share
 JOB_DIR = ".job"                    # inside the share: job.sh, status
 BEGIN_MARK = "@@VCAN_VM_BEGIN@@"
 END_RE = re.compile(r"vcan_vm\[([0-9.]+)s\]: VCAN_VM_END status=(\d+)")
@@ -268,7 +270,8 @@ def write_job(out_dir: Path, command: list[str], *, cwd: str, interfaces: list[s
         "TMPDIR": "/run/tmp",
         "PYTHONDONTWRITEBYTECODE": "1",      # the root is read-only
         "PYTHONUNBUFFERED": "1",             # output interleaves in order on the console
-        "NUMBA_CACHE_DIR": "/run/tmp/numba-cache",
+        # numba compiles slowly on the emulated CPU: keep its cache across boots (cache share).
+        "NUMBA_CACHE_DIR": f"{GUEST_CACHE}/numba",
         "MPLBACKEND": "Agg",
         "VCAN_VM_GUEST": "1",
         "VCAN_VM_OUT": GUEST_OUT,
@@ -286,8 +289,15 @@ def write_job(out_dir: Path, command: list[str], *, cwd: str, interfaces: list[s
     (job / "job.sh").write_text("\n".join(lines) + "\n")
 
 
+def guest_cache_dir() -> Path:
+    """Host directory behind the guest's persistent cache share (numba cache of the guest CPU)."""
+    d = cache_dir() / "guest-cache"
+    d.mkdir(exist_ok=True)
+    return d
+
+
 def qemu_command(kernel: Kernel, initramfs: Path, out_dir: Path, *, memory_mb: int,
-                 smp: int) -> list[str]:
+                 smp: int, guest_cache: Path | None = None) -> list[str]:
     qemu = shutil.which("qemu-system-x86_64")
     if qemu is None:
         raise VmError("qemu-system-x86_64 not found: apt-get install qemu-system-x86")
@@ -309,6 +319,9 @@ def qemu_command(kernel: Kernel, initramfs: Path, out_dir: Path, *, memory_mb: i
         "-device", "virtio-9p-pci,fsdev=hostroot,mount_tag=hostroot",
         "-fsdev", f"local,id=vmout,path={out_dir},security_model=none,multidevs=remap",
         "-device", "virtio-9p-pci,fsdev=vmout,mount_tag=vmout",
+        "-fsdev", f"local,id=vmcache,path={guest_cache or guest_cache_dir()},security_model=none,"
+                  "multidevs=remap",
+        "-device", "virtio-9p-pci,fsdev=vmcache,mount_tag=vmcache",
     ]
 
 

@@ -96,11 +96,12 @@ def _wait_for_chunks(proc, mcap, min_raw=800, timeout=60.0):
     raise AssertionError("daemon did not write MCAP chunks in time")
 
 
-def test_sigterm_flushes_and_closes(tmp_path):
+@pytest.mark.parametrize("sig", [signal.SIGTERM, signal.SIGINT])
+def test_signal_flushes_and_closes(tmp_path, sig):
     proc, mcap = _start_daemon(tmp_path)
     try:
         _wait_for_chunks(proc, mcap)
-        proc.send_signal(signal.SIGTERM)
+        proc.send_signal(sig)
         out, err = proc.communicate(timeout=30)
     finally:
         if proc.poll() is None:

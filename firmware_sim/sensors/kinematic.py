@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from firmware_sim.drivetrain import load_drivetrain
-from firmware_sim.sensors.truth import TruthSignals, rotation_n_a, specific_force_from_kinematics
+from firmware_sim.sensors.truth import TruthSignals, specific_force_from_kinematics
 
 G = 9.81
 

@@ -4,7 +4,7 @@ import pytest
 
 from firmware_sim.sensors.kinematic import straight, steady_turn
 from test_fs_sensors import ORIGIN, quiet_config
-from firmware_sim.effects import (CATALOGUE, EffectError, PlantModifications, apply_to_track, list_effects,
+from firmware_sim.effects import (CATALOGUE, EffectError, apply_to_track, list_effects,
                                   parse_effect, parse_effects, plant_modifications, sensor_modifications)
 from firmware_sim.sensors import SensorSuite
 from firmware_sim.track import load_track

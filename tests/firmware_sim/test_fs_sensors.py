@@ -6,7 +6,7 @@ import pytest
 
 from firmware_sim.sensors.kinematic import G, steady_turn, straight
 from firmware_sim.drivetrain import load_drivetrain
-from firmware_sim.effects import SensorModifications, parse_effects, sensor_modifications
+from firmware_sim.effects import parse_effects, sensor_modifications
 from firmware_sim.geodesy import GeoOrigin
 from firmware_sim.sensors import SensorSuite, load_sensor_config
 from firmware_sim.sensors.adc import AdcChannel

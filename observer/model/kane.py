@@ -287,13 +287,16 @@ def cholesky_solve(K, f):
 
 
 @njit(cache=True)
-def udot_nonlinear(q, u, u_in, p, mass, inertia, r_aero, mu0):
-    """du/dt = K^-1 f of the full non-linear model (numba, for the truth plant). Returns (udot, mu)."""
+def udot_nonlinear(q, u, u_in, p, mass, inertia, r_aero, mu0, k66_extra=0.0):
+    """du/dt = K^-1 f of the full non-linear model (numba, for the truth plant). Returns (udot, mu).
+    k66_extra: inertia added to the rear-wheel spin entry K[5, 5] (kg m^2), e.g. the crank and gearbox
+    inertia reflected through the engaged gear (observer/forces: BikeForces.rear_reflected_inertia_kgm2)."""
     K = np.empty((11, 11))
     fs = np.empty(11)
     Bf = np.empty((11, 21))
     kin = np.empty(N_KIN)
     mu = evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fs, Bf, kin)
+    K[5, 5] += k66_extra
     return cholesky_solve(K, fs + Bf @ u_in), mu
 
 
@@ -321,17 +324,20 @@ def evaluate_all(q, u, params, ws: Workspace | None = None) -> Workspace:
     return ws
 
 
-def mass_matrix_and_forcing(q, u, u_in, params) -> tuple[np.ndarray, np.ndarray]:
-    """(K, f) with K du/dt = f. q, u: (11,) SI (layout.py); u_in: (21,) Table 4.9 (incl. g)."""
+def mass_matrix_and_forcing(q, u, u_in, params, k66_extra=0.0) -> tuple[np.ndarray, np.ndarray]:
+    """(K, f) with K du/dt = f. q, u: (11,) SI (layout.py); u_in: (21,) Table 4.9 (incl. g);
+    k66_extra: reflected drivetrain inertia on the rear-wheel spin (kg m^2)."""
     ws = evaluate_all(q, u, params)
-    return ws.K.copy(), ws.fstar + ws.Bf @ np.asarray(u_in, float)
+    K = ws.K.copy()
+    K[5, 5] += k66_extra
+    return K, ws.fstar + ws.Bf @ np.asarray(u_in, float)
 
 
-def udot(q, u, u_in, params) -> np.ndarray:
+def udot(q, u, u_in, params, k66_extra=0.0) -> np.ndarray:
     """du/dt of the full non-linear model (Cholesky solve)."""
     p, m, I, ra = _args(params)
     return udot_nonlinear(np.asarray(q, float), np.asarray(u, float), np.asarray(u_in, float), p, m, I, ra,
-                          0.0)[0]
+                          0.0, k66_extra)[0]
 
 
 def kinematic_outputs(q, u, params) -> dict[str, float]:

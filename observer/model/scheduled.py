@@ -82,7 +82,10 @@ def _node(q, params, ws):
     kane.evaluate_all(q, np.zeros(N_DOF), params, ws)
     L = np.linalg.cholesky(ws.K)
     solve = lambda M: np.linalg.solve(L.T, np.linalg.solve(L, M))
-    return solve(ws.Bf), solve(G), np.array([ws.kin[kane.KIN["mu_rad"]], ws.kin[kane.KIN["height_A_m"]]])
+    e6 = np.zeros((N_DOF, 1))
+    e6[5] = 1.0
+    return (np.hstack([solve(ws.Bf), solve(e6)]), solve(G),
+            np.array([ws.kin[kane.KIN["mu_rad"]], ws.kin[kane.KIN["height_A_m"]]]))
 
 
 class ScheduledModel:
@@ -96,7 +99,8 @@ class ScheduledModel:
         nr, ns = len(self.roll), len(self.steer)
         nt = N_TERMS
         # [roll, steer, term, row, col]; terms: value, d/dq1..q4, d2/dq1^2, d2/dq2^2, d2/dq1dq2
-        self.Mt = np.zeros((nr, ns, nt, N_DOF, N_INPUT + N_WFULL))
+        # last column: column 6 of K^-1 (rank-one update for reflected drivetrain inertia)
+        self.Mt = np.zeros((nr, ns, nt, N_DOF, N_INPUT + N_WFULL + 1))
         self.Kt = np.zeros((nr, ns, nt, 2))
         ws = kane.Workspace()
         for i, phi in enumerate(self.roll):
@@ -109,7 +113,7 @@ class ScheduledModel:
                     qq = q.copy()
                     qq[:4] += dq
                     b, r, k = _node(qq, params, ws)
-                    return np.hstack([b, r]), k
+                    return np.hstack([b[:, :N_INPUT], r, b[:, N_INPUT:]]), k
 
                 m0, k0 = node(np.zeros(4))
                 self.Mt[i, j, 0], self.Kt[i, j, 0] = m0, k0
@@ -142,23 +146,24 @@ class ScheduledModel:
     def _tabs(self):
         return self.roll, self.steer, self.qn, self.Mt, self.pairs
 
-    def udot(self, x, u_in) -> np.ndarray:
-        """du/dt (11) of the scheduled form at interleaved state x (22) and inputs u_in (21)."""
-        return sched_udot(np.asarray(x, float), np.asarray(u_in, float), *self._tabs())
+    def udot(self, x, u_in, k66_extra=0.0) -> np.ndarray:
+        """du/dt (11) of the scheduled form at interleaved state x (22) and inputs u_in (21);
+        k66_extra: drivetrain inertia reflected to the rear-wheel spin (kg m^2)."""
+        return sched_udot(np.asarray(x, float), np.asarray(u_in, float), *self._tabs(), k66_extra)
 
-    def derivative(self, x, u_in) -> np.ndarray:
+    def derivative(self, x, u_in, k66_extra=0.0) -> np.ndarray:
         """dx/dt = A x + B u_in + R w (22, interleaved)."""
         x = np.asarray(x, float)
-        ud = self.udot(x, u_in)
+        ud = self.udot(x, u_in, k66_extra)
         dx = np.empty(2 * N_DOF)
         dx[0::2] = ud
         dx[1::2] = x[0::2]
         return dx
 
-    def step(self, x, u_in, dt=DT_800HZ) -> np.ndarray:
+    def step(self, x, u_in, dt=DT_800HZ, k66_extra=0.0) -> np.ndarray:
         """One semi-implicit Euler step (module docstring); returns the new interleaved state."""
         x = np.array(x, float)
-        sched_step(x, np.asarray(u_in, float), dt, *self._tabs())
+        sched_step(x, np.asarray(u_in, float), dt, *self._tabs(), k66_extra)
         return x
 
     def pitch_height(self, q) -> tuple[float, float]:
@@ -173,7 +178,7 @@ class ScheduledModel:
         x = np.asarray(x, float)
         q = x[1::2]
         M = sched_coeffs(q, self.roll, self.steer, self.qn, self.Mt)
-        B1, R1 = M[:, :N_INPUT], M[:, N_INPUT:]
+        B1, R1 = M[:, :N_INPUT], M[:, N_INPUT:N_INPUT + N_WFULL]
         A = np.zeros((2 * N_DOF, 2 * N_DOF))
         for r in range(N_DOF):
             A[2 * r + 1, 2 * r] = 1.0
@@ -230,9 +235,11 @@ def sched_kin(q, roll, steer, qn, Kt):
 
 
 @njit(cache=True, fastmath=True)
-def sched_udot(x, u_in, roll, steer, qn, Mt, pairs):
+def sched_udot(x, u_in, roll, steer, qn, Mt, pairs, k66_extra):
     """du/dt of the scheduled form (module docstring), interleaved state x (22). Mt = [B' | R'] tables
-    (roll, steer, term, 11, 21 + N_WFULL); terms = value, then first- and second-order dq terms."""
+    (roll, steer, term, 11, 21 + N_WFULL + 1); terms = value, then first- and second-order dq terms; the
+    last column is K^-1 e6, for the rank-one (Sherman-Morrison) update by k66_extra, inertia added to
+    K[5, 5] (drivetrain reflected to the rear wheel): du/dt -= a k6 (du6/dt) / (1 + a k6[5])."""
     n = 11
     nin = u_in.shape[0]
     nw = pairs.shape[0]
@@ -253,6 +260,7 @@ def sched_udot(x, u_in, roll, steer, qn, Mt, pairs):
     nt = Mt.shape[2]
     tc = _term_coeffs(q, qn, nt)
     ud = np.zeros(n)
+    k6 = np.zeros(n)
     for ci in range(2):
         for cj in range(2):
             wgt = (a if ci else 1.0 - a) * (b if cj else 1.0 - b)
@@ -263,6 +271,11 @@ def sched_udot(x, u_in, roll, steer, qn, Mt, pairs):
                     for k in range(nv):
                         s += Mt[i + ci, j + cj, t, r, k] * v[k]
                     ud[r] += c * s
+                    k6[r] += c * Mt[i + ci, j + cj, t, r, nv]
+    if k66_extra != 0.0:
+        fac = k66_extra * ud[5] / (1.0 + k66_extra * k6[5])
+        for r in range(n):
+            ud[r] -= fac * k6[r]
     # heading-frame accelerations of T back to N
     a7, a8 = ud[6], ud[7]
     ud[6] = c10 * a7 - s10 * a8
@@ -285,9 +298,9 @@ def _term_coeffs(q, qn, nt):
 
 
 @njit(cache=True)
-def sched_step(x, u_in, dt, roll, steer, qn, Mt, pairs):
+def sched_step(x, u_in, dt, roll, steer, qn, Mt, pairs, k66_extra):
     """Semi-implicit Euler step in place: u += dt du/dt(x_n); q += dt u_new."""
-    ud = sched_udot(x, u_in, roll, steer, qn, Mt, pairs)
+    ud = sched_udot(x, u_in, roll, steer, qn, Mt, pairs, k66_extra)
     for r in range(11):
         x[2 * r] += dt * ud[r]
         x[2 * r + 1] += dt * x[2 * r]
@@ -319,7 +332,7 @@ def run_bench() -> dict[str, float]:
     xs = x.copy()
 
     def step():
-        sched_step(xs, u_in, DT_800HZ, *tabs)
+        sched_step(xs, u_in, DT_800HZ, *tabs, 0.0)
         xs[:] = x
 
     K = np.empty((11, 11)); fs = np.empty(11); Bf = np.empty((11, 21)); kin = np.empty(kane.N_KIN)

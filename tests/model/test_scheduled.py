@@ -70,6 +70,19 @@ def test_exact_at_table_nodes(moto, sched):
     assert np.allclose(sched.udot(x, TYP_IN), ud_n, rtol=1e-6, atol=1e-6 * np.abs(ud_n).max())
 
 
+def test_reflected_inertia_rank_one_update(moto, sched):
+    """Extra inertia on the rear-wheel spin (gear-dependent drivetrain inertia) matches the non-linear
+    form with K[5, 5] increased."""
+    q = moto.q_reference()
+    q[:4] = sched.qn
+    q[8], q[10] = np.radians(30), np.radians(2.5)
+    x = np.empty(22)
+    x[0::2], x[1::2] = TYP_U, q
+    ud_n = kane.udot(q, TYP_U, TYP_IN, moto, k66_extra=2.3)
+    assert np.allclose(sched.udot(x, TYP_IN, k66_extra=2.3), ud_n, rtol=1e-6, atol=1e-6 * np.abs(ud_n).max())
+    assert not np.allclose(kane.udot(q, TYP_U, TYP_IN, moto), ud_n)
+
+
 def _bump_law(bp):
     """Test-only suspension and tyre verticals with bump rubbers (4.9): fork top-out rubber and a stiff,
     heavily damped fork give a pole faster than the thesis's -373 1/s."""

@@ -220,12 +220,6 @@ class FrameCodec:
                     out[j] = math.nan
         return out
 
-    def decode_raw(self, data: bytes) -> tuple[int, ...]:
-        if self._struct is not None:
-            return self._struct.unpack(data)
-        d = self.message.decode(data, decode_choices=False, scaling=False)
-        return tuple(int(d[n]) for n in self.signal_names)
-
     # -- many frames (replay) ---------------------------------------------------------------
     def pack_many(self, raw: np.ndarray) -> bytes:
         """(n, n_signals) raw digits -> n payloads concatenated (n * length bytes)."""

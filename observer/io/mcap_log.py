@@ -24,7 +24,7 @@ from typing import Iterable, Iterator
 
 from mcap.exceptions import McapError
 from mcap.reader import StreamReader
-from mcap.records import Channel, Message, Schema
+from mcap.records import Channel, Message
 from mcap.writer import CompressionType, Writer
 
 TOPIC_RAW = "/logger/raw"

@@ -96,16 +96,6 @@ def encode_log(log: LogData, layout: LoggerLayout | None = None) -> ReplayPlan:
     return ReplayPlan(t, layout, tick_payloads, fast, slow, saturated)
 
 
-def wire_offsets(plan: ReplayPlan, i: int, bitrate: float) -> list[float]:
-    """Start time of each frame of tick i relative to the burst start, back to back at the bitrate."""
-    offsets, acc = [], 0.0
-    codecs = plan.layout.codec.by_id
-    for fid, _ in plan.frames(i):
-        offsets.append(acc)
-        acc += frame_bits_worst_case(codecs[fid].length, codecs[fid].is_extended) / bitrate
-    return offsets
-
-
 def iter_messages(plan: ReplayPlan, t0: float = 0.0, bitrate: float = 1_000_000.0,
                   channel: str | None = None) -> Iterator[can.Message]:
     """All frames as can.Message, timestamped t0 + t_s + wire offset (for logs and offline tests)."""

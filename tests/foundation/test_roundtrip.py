@@ -3,7 +3,6 @@ channel: through a candump -L log (motobs replay --write-log / motobs decode) an
 python-can virtual bus into the daemon (replay and daemon in one process)."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 import pytest

@@ -64,3 +64,15 @@ def test_lost_ticks_advance_time(channels):
     a = core.step(samples[0])
     b = core.step(samples[10])                # 9 ticks lost
     assert b["x_m"] == pytest.approx(a["x_m"] + 10 / 800 * b["speed_mps"], rel=1e-3)
+
+
+def test_front_lock_under_braking_shows_negative_front_slip(channels):
+    cols = synthetic_log(0.05, seed=0, noise=False)
+    n = len(cols["t_s"])
+    cols["brake_front_bar"] = np.full(n, 40.0)
+    cols["wheel_rear_radps"] = np.full(n, 20.0 / 0.305)          # 20 m/s
+    cols["wheel_front_radps"] = np.full(n, 0.7 * 20.0 / 0.291)    # front at 70 %: locking
+    core = KinematicObserver.from_config()
+    out = [core.step(s) for s in _samples(cols, channels)][-1]
+    assert out["speed_mps"] == pytest.approx(20.0)
+    assert out["slip_ratio_front"] == pytest.approx(-0.3) and out["slip_ratio_rear"] == pytest.approx(0.0, abs=1e-12)

@@ -50,7 +50,6 @@ class PulseSpeedSensor:
         order = np.argsort(edges_angle)
         edges_angle = edges_angle[order]
         # a crossing of edge angle a happens in every interval [th_j, th_j+1] that brackets it
-        out = []
         lo = np.minimum(th[:-1], th[1:])
         hi = np.maximum(th[:-1], th[1:])
         i_start = np.searchsorted(edges_angle, lo, side="right")
@@ -59,7 +58,8 @@ class PulseSpeedSensor:
         if cnt.sum() == 0:
             return np.empty(0)
         j = np.repeat(np.arange(len(th) - 1), cnt)
-        idx = np.concatenate([np.arange(a, b) for a, b in zip(i_start[cnt > 0], i_end[cnt > 0])])
+        first = np.cumsum(cnt) - cnt                          # position of each interval's first edge
+        idx = np.repeat(i_start, cnt) + (np.arange(cnt.sum()) - np.repeat(first, cnt))
         a = edges_angle[idx]
         frac = (a - th[j]) / (th[j + 1] - th[j])
         te = t[j] + frac * (t[j + 1] - t[j])

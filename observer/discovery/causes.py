@@ -35,7 +35,7 @@ from observer.discovery.signals import (derivative, freewheel_mask, highpass, lo
 # Simulator effect name -> {parameter: unit}, from firmware_sim/effects.py CATALOGUE (issue 6).
 # The one table to update if the simulator renames something.
 EFFECT_PARAMETERS: dict[str, dict[str, str]] = {
-    "imu_engine_vibration": {"amp_mps2": "m/s^2", "order1_ratio": "-", "y_ratio": "-", "x_ratio": "-",
+    "imu_engine_vibration": {"amp_mps2": "m/s^2", "rpm_exponent": "-", "order1_ratio": "-", "y_ratio": "-", "x_ratio": "-",
                              "gyro_radps": "rad/s", "gyro_x_ratio": "-", "rpm_ref": "rpm", "bracket_hz": "Hz",
                              "bracket_zeta": "-", "lf_z_mps2": "m/s^2", "lf_y_mps2": "m/s^2", "lf_tau_s": "s"},
     "gyro_bias": {"axis": "-", "radps": "rad/s"},
@@ -153,6 +153,7 @@ def _location_and_z(values: np.ndarray) -> tuple[float, float]:
 @register
 class GyroBias(Cause):
     name = "gyro_bias"
+    source = "log+observer"
     summary = "a constant offset on one rate gyro"
     signature = ("mean gyro reading on straights (selected by GPS course rate, not by the gyros) differs "
                  "from zero consistently lap after lap; on a straight the true body rates average to zero")
@@ -192,6 +193,7 @@ class GyroBias(Cause):
 @register
 class WheelRadiusError(Cause):
     name = "wheel_radius_error"
+    source = "log+observer"
     summary = "a wheel's true rolling radius differs from nominal (wear, pressure)"
     signature = ("in steady straight riding (no drive or brake slip) the ratio of the two wheels' road speeds "
                  "departs from 1, and the GPS speed says which wheel is off")
@@ -304,6 +306,7 @@ def _rate_signals(lc: LogContext, ctx: Context) -> tuple[dict[str, np.ndarray], 
 @register
 class ChannelDelay(Cause):
     name = "channel_delay"
+    source = "log+observer"
     summary = "one channel's signal path is late by a fixed time"
     signature = ("cross-correlation lag between channels that should be synchronous (wheel speeds, engine "
                  "and gearbox-shaft speed as d ln(speed)/dt, longitudinal acceleration as ax/v), after removing "
@@ -327,7 +330,7 @@ class ChannelDelay(Cause):
                         continue
                     za = np.where(m, z[a] - np.nanmean(z[a][m]), 0.0)
                     zb = np.where(m, z[b] - np.nanmean(z[b][m]), 0.0)
-                    d, rho = estimate_delay_s(za, zb, fs, 0.25, differentiate=False)
+                    d, rho = estimate_delay_s(za, zb, fs, 0.25, differentiate=False, decimate=4)
                     if rho < 0.3:
                         continue
                     d -= lag[b] - lag[a]
@@ -463,7 +466,7 @@ class ImuEngineVibration(Cause):
         # primary channel: the strongest 0.5-order line relative to its floor
         primary = max(found, key=lambda c: max(v[2] for v in found[c].values()))
         orders = sorted({o for v in found.values() for o in v})
-        params = _vibration_parameters(found)
+        params = _vibration_parameters(found, tracks)
         parts = []
         plots = {}
         for lc in ctx.logs:
@@ -499,21 +502,119 @@ def _amplitude_at(rpm_w: np.ndarray, amp: np.ndarray, rpm_ref: float, half_band:
     return float(np.median(amp)) if len(amp) else 0.0
 
 
-def _vibration_parameters(found: dict) -> dict:
-    """Map detected lines to the simulator's parameters (firmware_sim/effects.py imu_engine_vibration)."""
+def _transmissibility(f_hz, fn_hz, zeta):
+    """Bracket transmissibility |H(f)| of a single-degree-of-freedom mount (base excitation)."""
+    u = np.asarray(f_hz, float) / fn_hz
+    return 1.0 / np.sqrt((1 - u * u) ** 2 + (2 * zeta * u) ** 2)
+
+
+def _imu_average_gain(f_hz, internal_hz: float = 1600.0):
+    """|H| of the IMU's two-sample average at its internal 1600 Hz rate (6.6.4): |cos(pi f / 1600)|."""
+    return np.abs(np.cos(np.pi * np.asarray(f_hz, float) / internal_hz))
+
+
+def fit_bracket_model(rpm05, a05, rpm1, a1, rpm_ref: float = VIBRATION_RPM_REF) -> dict | None:
+    """Fit the line amplitudes of one axis to the bracket model of 4.6 (the form firmware_sim uses):
+
+        A_o(rpm) = amp w_o (rpm/rpm_ref)^p |H(o rpm/60)| / |H(o rpm_ref/60)| g(o rpm/60),  w_0.5 = 1
+
+    (source amplitude ~ rpm^p, bracket resonance fn, zeta; g the IMU's 2-sample averaging) by least
+    squares on log amplitudes. Returns amp at rpm_ref, p, fn, zeta, w_1, or None if it does not fit."""
+    from scipy.optimize import least_squares
+    r05, y05 = np.asarray(rpm05, float), np.log(np.maximum(a05, 1e-12))
+    r1, y1 = np.asarray(rpm1, float), np.log(np.maximum(a1, 1e-12))
+    if len(r05) < 6:
+        return None
+
+    def model(x, r, order):
+        la, pexp, fn, zeta, lw1 = x
+        f, fref = order * r / 60.0, order * rpm_ref / 60.0
+        out = (la + pexp * np.log(r / rpm_ref) + np.log(_transmissibility(f, fn, zeta))
+               - np.log(_transmissibility(fref, fn, zeta)) + np.log(np.maximum(_imu_average_gain(f), 1e-6)))
+        return out + (lw1 if order == 1.0 else 0.0)
+
+    def resid(x):
+        r = [model(x, r05, 0.5) - y05]
+        if len(r1) >= 3:
+            r.append(model(x, r1, 1.0) - y1)
+        return np.concatenate(r)
+
+    fn0 = 0.5 * r05[np.argmax(y05)] / 60.0
+    x0 = [float(np.median(y05)), 2.0, float(np.clip(fn0, 25.0, 390.0)), 0.1, np.log(0.5)]
+    lo, hi = [-20, 0.0, 20.0, 0.005, -8.0], [20, 10.0, 400.0, 1.0, 3.0]
+    best = None
+    for fn_start in (x0[2], 60.0, 150.0, 300.0):
+        x0[2] = fn_start
+        try:
+            sol = least_squares(resid, x0, bounds=(lo, hi), loss="soft_l1", f_scale=0.2)
+        except ValueError:
+            continue
+        if best is None or sol.cost < best.cost:
+            best = sol
+    if best is None or not best.success:
+        return None
+    # without a resonance peak inside the rpm range, (p, fn, zeta) trade off (above fn |H| ~ f^-2);
+    # prefer the plain power law (a very stiff bracket) unless the resonance explains clearly more
+    stiff = least_squares(lambda x: resid([x[0], x[1], 1e5, 0.1, x[2]]), [x0[0], 2.0, np.log(0.5)],
+                          bounds=([-20, 0.0, -8.0], [20, 10.0, 3.0]), loss="soft_l1", f_scale=0.2)
+    rms_best = float(np.sqrt(np.mean(best.fun ** 2)))
+    rms_stiff = float(np.sqrt(np.mean(stiff.fun ** 2)))
+    if stiff.success and rms_stiff <= 1.1 * rms_best + 0.005:
+        la, pexp, lw1 = stiff.x
+        out = {"amp_mps2": float(np.exp(la)), "rpm_exponent": float(pexp), "rms_log_error": rms_stiff}
+    else:
+        la, pexp, fn, zeta, lw1 = best.x
+        out = {"amp_mps2": float(np.exp(la)), "rpm_exponent": float(pexp), "bracket_hz": float(fn),
+               "bracket_zeta": float(zeta), "rms_log_error": rms_best}
+    out["order1_ratio"] = float(np.exp(lw1)) if len(r1) >= 3 else 0.0
+    return out
+
+
+def _vibration_parameters(found: dict, tracks: dict) -> dict:
+    """Map detected lines to the simulator's parameters (firmware_sim/effects.py imu_engine_vibration):
+    the z accelerometer's lines fitted to the bracket model (fit_bracket_model); the other axes as
+    window-by-window amplitude ratios to z's 0.5-order line (same windows, same crank angle)."""
     def a(ch, o):
         return found.get(ch, {}).get(o, (0, 0.0, 0))[1]
-    p = {"rpm_ref": VIBRATION_RPM_REF}
-    az05 = a("az_mps2", 0.5)
-    if az05 > 0:
-        p["amp_mps2"] = az05
-        p["order1_ratio"] = a("az_mps2", 1.0) / az05
-        p["y_ratio"] = a("ay_mps2", 0.5) / az05
-        p["x_ratio"] = a("ax_mps2", 0.5) / az05
-    g = [a(c, 0.5) for c in ("wy_radps", "wz_radps") if a(c, 0.5) > 0]
-    if g:
-        p["gyro_radps"] = float(np.mean(g))
-        p["gyro_x_ratio"] = a("wx_radps", 0.5) / p["gyro_radps"]
+
+    def arrays(ch, o):
+        trs = tracks.get((ch, o), [])
+        if not trs:
+            return np.array([]), np.array([]), np.array([])
+        return (np.concatenate([t.rpm for t in trs]), np.concatenate([t.amplitude for t in trs]),
+                np.concatenate([t.snr for t in trs]))
+
+    p: dict = {"rpm_ref": VIBRATION_RPM_REF}
+    ref_ch = "az_mps2" if a("az_mps2", 0.5) > 0 else next((c for c in ("ay_mps2", "ax_mps2") if a(c, 0.5) > 0), None)
+    if ref_ch is not None:
+        r05, a05, s05 = arrays(ref_ch, 0.5)
+        r1, a1, s1 = arrays(ref_ch, 1.0)
+        det05, det1 = s05 > 3.0, s1 > 3.0
+        fit = fit_bracket_model(r05[det05], a05[det05], r1[det1], a1[det1])
+        scale = 1.0
+        if fit is not None and fit["rms_log_error"] < 0.5:
+            p.update({k: v for k, v in fit.items() if k != "rms_log_error"})
+            p["bracket_fit_rms_log_error"] = fit["rms_log_error"]
+        else:
+            p["amp_mps2"] = a(ref_ch, 0.5)
+            p["order1_ratio"] = a(ref_ch, 1.0) / max(a(ref_ch, 0.5), 1e-12)
+        if ref_ch != "az_mps2":
+            p["reference_axis"] = ref_ch
+        for ch, key in (("ay_mps2", "y_ratio"), ("ax_mps2", "x_ratio"), ("wy_radps", "_gy"), ("wz_radps", "_gz"),
+                        ("wx_radps", "_gx")):
+            rc, ac, sc = arrays(ch, 0.5)
+            if len(ac) == len(a05) and len(ac):
+                both = det05 & (sc > 3.0)
+                ratio = float(np.median(ac[both] / a05[both])) if both.sum() >= 5 else 0.0
+            else:
+                ratio = 0.0
+            p[key] = ratio * scale
+        g = [p.pop("_gy"), p.pop("_gz")]
+        gx = p.pop("_gx")
+        g = [v for v in g if v > 0]
+        if g:
+            p["gyro_radps"] = float(np.mean(g)) * p["amp_mps2"]
+            p["gyro_x_ratio"] = gx * p["amp_mps2"] / p["gyro_radps"]
     p["lines"] = {ch: {f"order_{o:g}": v[1] for o, v in lines.items()} for ch, lines in found.items()}
     return p
 
@@ -612,6 +713,7 @@ class _CoastDrag(Cause):
 @register
 class AeroDrag(_CoastDrag):
     name = "aero_drag"
+    source = "log+observer"
     summary = "drag area CdA differs from the coast-down value"
     signature = ("freewheel coast-down deceleration (4.5.5: a = p v^2 + q v + r) departs from the nominal model "
                  "in its v^2 term; from the log when it has freewheel coasting (clutch pulled or neutral), "
@@ -642,6 +744,7 @@ class AeroDrag(_CoastDrag):
 @register
 class Headwind(_CoastDrag):
     name = "headwind"
+    source = "log+observer"
     summary = "steady wind: aero forces act on the air-relative speed"
     signature = ("coast-down deceleration departs from nominal in its v term (drag ~ (v + w)^2 = v^2 + 2 w v + "
                  "w^2), not in its v^2 term; the two drag candidates compete and the better held-out one is kept")

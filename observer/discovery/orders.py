@@ -162,7 +162,7 @@ class Demodulator:
         if p is None:
             if len(self._ph) >= 24:   # bounded memory: callers loop orders outside channels
                 self._ph.clear()
-            p = self._ph[order] = np.exp(-1j * order * self.theta) * self.w
+            p = self._ph[order] = (np.exp(-1j * order * self.theta) * self.w).astype(np.complex64)
         return p
 
     def detrended(self, x: np.ndarray) -> np.ndarray:

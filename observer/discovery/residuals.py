@@ -91,7 +91,7 @@ class CrossCorrelation:
 
 
 def cross_correlation(x: np.ndarray, y: np.ndarray, max_lag: int, fs_hz: float = 1.0,
-                      alpha: float = 0.05) -> CrossCorrelation:
+                      alpha: float = 0.05, with_bound: bool = True) -> CrossCorrelation:
     """Normalised CCF rho(k) = corr(x_t, y_{t+k}), k = -max_lag..max_lag, by FFT, with the Bartlett
     bound for independent series (module docstring)."""
     x = np.asarray(x, float) - np.mean(x)
@@ -106,25 +106,31 @@ def cross_correlation(x: np.ndarray, y: np.ndarray, max_lag: int, fs_hz: float =
     c = np.concatenate([cxy[-max_lag:], cxy[: max_lag + 1]]) if max_lag > 0 else cxy[:1]
     den = np.sqrt(np.sum(x * x) * np.sum(y * y))
     rho = c / den if den > 0 else np.zeros_like(c)
-    m = min(max_lag, n - 1, 200)
-    rxx, ryy = autocorrelation(x, m), autocorrelation(y, m)
-    var = (1.0 + 2.0 * np.sum(rxx[1:] * ryy[1:])) / n
+    if with_bound:
+        m = min(max_lag, n - 1, 200)
+        rxx, ryy = autocorrelation(x, m), autocorrelation(y, m)
+        var = (1.0 + 2.0 * np.sum(rxx[1:] * ryy[1:])) / n
+    else:
+        var = 1.0 / n
     z = stats.norm.ppf(1 - alpha / 2)
     return CrossCorrelation(lags, rho, float(z * np.sqrt(max(var, 1.0 / n))), float(fs_hz))
 
 
 def estimate_delay_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, max_delay_s: float,
-                     *, differentiate: bool = True) -> tuple[float, float]:
+                     *, differentiate: bool = True, decimate: int = 1) -> tuple[float, float]:
     """Delay of ``delayed`` behind ``reference`` (s, positive = delayed later) and the peak correlation.
 
     Smooth signals (speeds) have broad CCF peaks; their first differences are close to white, so the
     CCF of the differences peaks sharply at the delay (prewhitening by differencing). The integer peak
-    is refined by a parabola through its neighbours (sub-sample resolution).
+    is refined by a parabola through its neighbours (sub-sample resolution). ``decimate`` thins signals
+    that are already low-passed well below fs / (2 decimate) (speed: the parabola keeps the resolution).
     """
     a = np.diff(reference) if differentiate else np.asarray(reference, float)
     b = np.diff(delayed) if differentiate else np.asarray(delayed, float)
+    q = max(1, int(decimate))
+    a, b, fs_hz = a[::q], b[::q], fs_hz / q
     max_lag = max(1, int(np.ceil(max_delay_s * fs_hz)))
-    cc = cross_correlation(a, b, max_lag, fs_hz)
+    cc = cross_correlation(a, b, max_lag, fs_hz, with_bound=False)
     i = int(np.argmax(cc.rho))
     k = float(cc.lags[i])
     if 0 < i < len(cc.rho) - 1:

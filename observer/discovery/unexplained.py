@@ -2,7 +2,7 @@
 
 Residuals examined (log-only, plus the observer innovations when present):
   * IMU channels above the dynamics band (high-pass 20 Hz): engine-order lines other than those a
-    finding claims (orders 0.5 .. 4 tracked; aliased orders are named with their folded frequency), and
+    finding claims (orders 0.5, 1, 1.5, 2 tracked; aliased orders are named with their folded frequency), and
     fixed-frequency tones (Welch peaks whose frequency does not move with rpm);
   * the longitudinal consistency residual ax - dv/dt (v from the wheels): averaged against lap position
     (a repeat that belongs to the track, e.g. a grade) and its bias;
@@ -21,7 +21,7 @@ from observer.discovery.orders import Demodulator, max_valid_rpm, track_order
 from observer.discovery.residuals import lap_distance_average, ljung_box, residual_spectrum
 from observer.discovery.signals import highpass, longitudinal_consistency
 
-TRACKED_ORDERS = (0.5, 1.0, 1.5, 2.0, 3.0, 4.0)
+TRACKED_ORDERS = (0.5, 1.0, 1.5, 2.0)
 
 
 def _claimed(findings: list[Candidate]) -> set[tuple[str, float]]:

@@ -141,3 +141,40 @@ def _crossings(t, sd, per, start_frac):
     s0 = sd[0]
     k = np.arange(1, int((sd[-1] - s0) // per) + 1)
     return np.interp(s0 + k * per, sd, t)
+
+
+def make_coast_log(seed=0, v0=60.0, v_end=15.0, cda_scale=1.0, headwind_mps=0.0, settings=None):
+    """A freewheel coast-down on a straight road heading north-east (4.5.5, 6.7): neutral, throttle
+    closed, no brakes; deceleration from the nominal drag model of the settings with CdA scaled and a
+    headwind added, wheels pulse-timed, GPS on the straight line."""
+    from observer.discovery.causes import coast_deceleration
+    from observer.discovery.settings import load_settings
+    s = settings or load_settings()
+    rng = np.random.default_rng(seed)
+    dt = 1 / FS
+    v = [v0]
+    while v[-1] > v_end:
+        a = float(coast_deceleration(np.array([v[-1]]), s, cda_scale=cda_scale, headwind_mps=headwind_mps)[0])
+        v.append(v[-1] + a * dt)
+    v = np.asarray(v)
+    n = len(v)
+    t = np.arange(n) * dt
+    a = np.gradient(v, t)
+    dist = np.concatenate([[0.0], np.cumsum(0.5 * (v[1:] + v[:-1]) * dt)])
+    head = np.radians(40.0)
+    east, north = dist * np.cos(head), dist * np.sin(head)
+    lat = LAT0 + np.degrees((north + 0.3 * rng.standard_normal(n)) / EARTH_RADIUS_M)
+    lon = LON0 + np.degrees((east + 0.3 * rng.standard_normal(n)) / (EARTH_RADIUS_M * np.cos(np.radians(LAT0))))
+    hold = (np.arange(n) // 80) * 80
+    z = np.zeros(n)
+    cols = {"t_s": t, "rpm": 1400 + 20 * rng.standard_normal(n), "throttle_pct": z.copy(), "gear": z.copy(),
+            "ax_mps2": a + 0.05 * rng.standard_normal(n), "ay_mps2": 0.05 * rng.standard_normal(n),
+            "az_mps2": G + 0.05 * rng.standard_normal(n), "wx_radps": 0.002 * rng.standard_normal(n),
+            "wy_radps": 0.002 * rng.standard_normal(n), "wz_radps": 0.002 * rng.standard_normal(n),
+            "wheel_front_radps": pulse_timed(t, v / s.nominal.wheel_radius_front_m, 6),
+            "wheel_rear_radps": pulse_timed(t, v / s.nominal.wheel_radius_rear_m, 4),
+            "fork_mm": 40 + rng.standard_normal(n), "rear_stroke_mm": 20 + rng.standard_normal(n),
+            "steer_stroke_mm": 0.1 * rng.standard_normal(n), "brake_front_bar": z.copy(), "brake_rear_bar": z.copy(),
+            "shaft_rpm": v / s.nominal.wheel_radius_rear_m * 3 * 60 / (2 * np.pi),
+            "gps_lat_deg": lat[hold], "gps_lon_deg": lon[hold], "gps_speed_mps": v[hold]}
+    return LogData(cols, source=f"synthetic-coast(seed={seed})"), {"v": v, "a": a}

@@ -37,6 +37,7 @@ from firmware_sim.track import Track
 class Plant(Protocol):
     rate_hz: float                      # 1600.0 (configs/sensors.yaml logger.truth_rate_hz)
     ref_point_a_m: np.ndarray           # where truth_sample()['specific_force_ref_a_mps2'] is given
+    # optional attribute position_point_a_m: the point whose ground position is x_m, y_m (default ref point)
 
     def reset(self, start: dict, mods: PlantModifications, track: Track) -> None: ...
 
@@ -47,7 +48,8 @@ class Plant(Protocol):
     def step(self, cmd: DriverCommand) -> None: ...
 
 
-_TRUTH_FIELDS = tuple(f.name for f in fields(TruthSignals) if f.name not in ("t_s", "ref_point_a_m"))
+_TRUTH_FIELDS = tuple(f.name for f in fields(TruthSignals)
+                      if f.name not in ("t_s", "ref_point_a_m", "position_point_a_m"))
 _STATE_FIELDS = tuple(c for c in TRUTH_COLUMNS if c not in ("t_s", "lap"))
 
 
@@ -87,7 +89,7 @@ def run_simulation(plant: Plant, rider, track: Track, *, effects: list[Effect], 
         plant.step(cmd)
         k += 1
     t_s = np.arange(len(samples)) * dt
-    truth = stack_truth(t_s, samples, plant.ref_point_a_m)
+    truth = stack_truth(t_s, samples, plant.ref_point_a_m, getattr(plant, "position_point_a_m", None))
     suite = sensor_suite or SensorSuite(track.origin, seed, sensor_modifications(effects))
     measured = suite.measure(truth)
     j = 2 * np.arange(len(measured["t_s"])) + 1
@@ -109,7 +111,7 @@ def run_simulation(plant: Plant, rider, track: Track, *, effects: list[Effect], 
     return SimulationResult(truth, measured, cols, paths)
 
 
-def stack_truth(t_s: np.ndarray, samples: list[Mapping], ref_point_a_m) -> TruthSignals:
+def stack_truth(t_s: np.ndarray, samples: list[Mapping], ref_point_a_m, position_point_a_m=None) -> TruthSignals:
     """Per-step truth samples -> TruthSignals (errors name the missing field and the sample)."""
     kw = {}
     for name in _TRUTH_FIELDS:
@@ -121,4 +123,5 @@ def stack_truth(t_s: np.ndarray, samples: list[Mapping], ref_point_a_m) -> Truth
             i = present.index(False)
             raise ValueError(f"truth sample {i} (t = {t_s[i]:.6f} s) lacks field '{name}'")
         kw[name] = np.array([np.asarray(s[name], dtype=float) for s in samples])
-    return TruthSignals(t_s=t_s, ref_point_a_m=np.asarray(ref_point_a_m, dtype=float), **kw)
+    pos = None if position_point_a_m is None else np.asarray(position_point_a_m, dtype=float)
+    return TruthSignals(t_s=t_s, ref_point_a_m=np.asarray(ref_point_a_m, dtype=float), position_point_a_m=pos, **kw)

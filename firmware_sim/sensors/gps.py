@@ -4,7 +4,8 @@ assistant that calculates the gear channel from engine speed and GPS speed (6.6.
 GPS: fixes at epochs t_e = t0 + k / rate; each fix holds the antenna's position at t_e plus error and
 reaches the logger ``latency_s`` later; the channel holds the last fix received (channels.yaml: hold).
 Before the first fix arrives the first fix is held (the receiver had a fix when logging started).
-Antenna position: p_ant = p_ref + R(yaw, roll, pitch) (r_ant - r_ref), R = Rz Rx Ry (truth.py).
+Antenna position: p_ant = p + R(yaw, roll, pitch) (r_ant - r_p), R = Rz Rx Ry, p = (x_m, y_m, z_m) the
+position of the point r_p = truth.position_point (truth.py).
 Position error per axis: white (``position_noise_m``) + first-order Gauss-Markov
 (``position_walk_m``, ``position_walk_tau_s``). Speed: horizontal ground speed + white noise.
 
@@ -39,7 +40,7 @@ class Gps:
         yaw, roll = (np.interp(epochs, t, a) for a in (truth.yaw_rad, truth.roll_rad))
         pitch = None if truth.pitch_rad is None else np.interp(epochs, t, truth.pitch_rad)
         r = rotation_n_a(yaw, roll, pitch)
-        lever = r @ (self.antenna - truth.ref_point_a_m)
+        lever = r @ (self.antenna - truth.position_point)
         x = np.interp(epochs, t, truth.x_m) + lever[:, 0]
         y = np.interp(epochs, t, truth.y_m) + lever[:, 1]
         z = (np.interp(epochs, t, truth.z_m) if truth.z_m is not None else 0.0) + lever[:, 2]

@@ -168,7 +168,7 @@ def delayed(truth: TruthSignals, delay_s: float) -> TruthSignals:
     kw = {}
     for f in fields(truth):
         v = getattr(truth, f.name)
-        if f.name in ("t_s", "ref_point_a_m") or v is None:
+        if f.name in ("t_s", "ref_point_a_m", "position_point_a_m") or v is None:
             continue
         if v.ndim == 2:
             kw[f.name] = np.column_stack([np.interp(tq, t, v[:, i]) for i in range(v.shape[1])])

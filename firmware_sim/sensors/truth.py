@@ -24,7 +24,10 @@ brake_front_bar, brake_rear_bar (N,)   bar      hydraulic pressures at the senso
 throttle                       (N,)    -        throttle opening 0..1
 gear                           (N,)    -        engaged gear, 0 = neutral (truth only; the logged gear
                                                 channel is calculated by the gear assistant, 6.6.3)
-x_m, y_m                       (N,)    m        ground-plane position of ref_point_a_m (track ENU frame)
+x_m, y_m                       (N,)    m        ground-plane position (track ENU frame) of the point
+                                                ``position_point_a_m`` of A (default: ref_point_a_m)
+position_point_a_m             (3,)    m        the point x_m, y_m refer to (None: ref_point_a_m); only
+                                                the GPS antenna lever arm uses it
 z_m                            (N,)    m        height of the road under the bike (None: 0)
 yaw_rad, roll_rad, pitch_rad   (N,)    rad      attitude of A: R = Rz(yaw) Rx(roll) Ry(pitch);
                                                 yaw CCW from east in the track frame; pitch None: 0
@@ -37,7 +40,8 @@ from dataclasses import dataclass, fields
 import numpy as np
 
 _VECTORS = ("omega_a_radps", "specific_force_ref_a_mps2", "alpha_a_radps2")
-_OPTIONAL = ("alpha_a_radps2", "output_shaft_rad", "z_m", "pitch_rad")
+_OPTIONAL = ("alpha_a_radps2", "output_shaft_rad", "z_m", "pitch_rad", "position_point_a_m")
+_POINTS = ("ref_point_a_m", "position_point_a_m")
 
 
 @dataclass
@@ -65,6 +69,7 @@ class TruthSignals:
     output_shaft_rad: np.ndarray | None = None
     z_m: np.ndarray | None = None
     pitch_rad: np.ndarray | None = None
+    position_point_a_m: np.ndarray | None = None
 
     def __post_init__(self):
         self.validate()
@@ -90,7 +95,7 @@ class TruthSignals:
                     continue
                 raise ValueError(f"truth field '{f.name}' is required")
             a = np.asarray(v, dtype=float)
-            want = (3,) if f.name == "ref_point_a_m" else ((n, 3) if f.name in _VECTORS else (n,))
+            want = (3,) if f.name in _POINTS else ((n, 3) if f.name in _VECTORS else (n,))
             if a.shape != want:
                 raise ValueError(f"truth field '{f.name}': expected shape {want}, got {a.shape}")
             bad = np.flatnonzero(~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)) if a.ndim else []
@@ -108,6 +113,10 @@ class TruthSignals:
             raise ValueError(f"truth field 't_s': not uniform (step {dt[i]:.9g} s at sample {i + 1}, mean {h:.9g} s)")
         if rate_hz is not None and abs(1.0 / h - rate_hz) > 1e-6 * rate_hz:
             raise ValueError(f"truth field 't_s': rate {1.0 / h:.6g} Hz, the sensors expect {rate_hz:g} Hz")
+
+    @property
+    def position_point(self) -> np.ndarray:
+        return self.ref_point_a_m if self.position_point_a_m is None else self.position_point_a_m
 
     def alpha(self) -> np.ndarray:
         if self.alpha_a_radps2 is not None:

@@ -251,3 +251,22 @@ def test_gps_rate_and_latency():
         assert xc == pytest.approx(v * epoch + lever, abs=1e-3)
         assert tc - epoch == pytest.approx(latency, abs=1 / 800 + 1e-9)
     assert np.all(out["gps_speed_mps"] == pytest.approx(v))
+
+
+def test_gps_antenna_lever_arm_in_a_leaned_turn(turn):
+    truth, info = turn
+    cfg = quiet_config()
+    out = SensorSuite(ORIGIN, 0, config=cfg).measure(truth)
+    g = cfg.child("gps")
+    ant, latency = g.array("antenna_a_m"), g.number("latency_s")
+    t = out["t_s"]
+    i = int(np.searchsorted(t, 2.0))
+    epoch = np.floor((t[i] - latency) * 10 + 1e-9) / 10
+    j = int(round(epoch * 1600))
+    R = rotation_n_a(np.array([truth.yaw_rad[j]]), np.array([truth.roll_rad[j]]))[0]
+    p = np.array([truth.x_m[j], truth.y_m[j], 0.0]) + R @ (ant - truth.ref_point_a_m)
+    x, y, _ = ORIGIN.geodetic_to_enu(out["gps_lat_deg"][i], out["gps_lon_deg"][i], ORIGIN.alt_m + p[2])
+    assert float(x) == pytest.approx(p[0], abs=1e-3) and float(y) == pytest.approx(p[1], abs=1e-3)
+    # leaning right in a right turn moves the high antenna towards the turn centre
+    cx, cy = info["centre"]
+    assert np.hypot(p[0] - cx, p[1] - cy) < np.hypot(truth.x_m[j] - cx, truth.y_m[j] - cy)

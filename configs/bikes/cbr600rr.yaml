@@ -199,6 +199,12 @@ aero:                                # [T] 4.5.5
     ks_rear_per_m2: -10.02
   standstill_speed_mps: 0.5          # [E] sign ramp of the constant drag term near standstill
 
+steering:                            # linear steering damper between F and A (part of u_in[19] Tsteer)
+  damper_nms_per_rad: 16.0           # [E] the thesis bike has one (6.6.9: the steer sensor sits on it), value not
+                                     # given; race setting. With the tuned D211 front (.tir: Kya/Fz 41/rad, sigma_y
+                                     # 0.34 m) the wobble of this set (~13.7 Hz) is unstable above ~40 m/s below
+                                     # ~13 N m s/rad (observer.model.linearise.modes); [S] stock GSX-R1000 6.944
+
 rider:                               # [T] 4.6
   surrogate_ay_gain_mps2_per_rad: 1.9   # [T] a'_y = 1.9 q9
   max_offset_m: 0.25                 # [E] hanging-off limit of A's mass centre

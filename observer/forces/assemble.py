@@ -14,7 +14,7 @@ Entries and where they come from (boundary meaning in layout.py):
     14    Tfwy            brakes (front) + aero.wheel_drag_torques (front)
     16,18 Trwx, Trwz      rear tyre Mx, Mz from ``tyre``
     17    Trwy            engine drive torque + brakes (rear) + wheel drag (rear)
-    19    Tsteer          driver steering torque
+    19    Tsteer          driver steering torque - c_sd u11 (the bike's linear steering damper, 6.6.9)
     20    g               gravity
 
 Driver vector ``driver`` (DRIVER_NAMES): throttle 0..1, gear (0 = neutral, 1..6), clutch (1 engaged,
@@ -40,6 +40,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
@@ -68,8 +69,8 @@ DIAG_NAMES: tuple[str, ...] = ("engine_rpm", "engine_torque_nm", "rear_drive_tor
 N_DIAG = len(DIAG_NAMES)
 
 # misc packed layout
-M_LIMITER, M_EFF, M_CRANK_I, M_BRK_F, M_BRK_R, M_BRK_EPS, M_FRAME, M_G, M_IDLE = range(9)
-M_RATIOS = 9            # overall ratios follow: misc[M_RATIOS + gear], gear 0 = neutral (0)
+M_LIMITER, M_EFF, M_CRANK_I, M_BRK_F, M_BRK_R, M_BRK_EPS, M_FRAME, M_G, M_IDLE, M_STEER_C = range(10)
+M_RATIOS = 10           # overall ratios follow: misc[M_RATIOS + gear], gear 0 = neutral (0)
 
 _I = INPUT_INDEX
 _D = DRIVER_INDEX
@@ -141,7 +142,7 @@ def assemble_u_in(q, u, drv, tyre, omega_A, out, diag,
     out[16] = tyre[8]
     out[17] = t_drive + br + dr
     out[18] = tyre[9]
-    out[19] = drv[5]
+    out[19] = drv[5] - misc[M_STEER_C] * u[10]
     out[20] = g
     diag[0] = rpm
     diag[1] = t_eng
@@ -162,6 +163,7 @@ class BikeForces:
     brakes: BrakeParams
     aero: AeroParams
     rider: RiderParams
+    steering_damping_nmspr: float
     gravity_mps2: float
     frame_mass_kg: float
     total_mass_kg: float
@@ -204,6 +206,7 @@ class BikeForces:
                                         spin_inertia_rear=i_rear, rolling_radius_front_m=rf,
                                         rolling_radius_rear_m=rr),
             rider=RiderParams.from_config(root.child("rider")),
+            steering_damping_nmspr=root.child("steering").number("damper_nms_per_rad", ge=0.0),
             gravity_mps2=root.child("environment").number("gravity_mps2", gt=0.0),
             frame_mass_kg=m_frame, total_mass_kg=float(m_total), q2_ref_rad=q2_ref,
             swingarm_length_m=L_sa, rolling_radius_front_m=rf, rolling_radius_rear_m=rr,
@@ -222,11 +225,16 @@ class BikeForces:
         m[M_BRK_F], m[M_BRK_R], m[M_BRK_EPS] = self.brakes.front_nm_per_bar, self.brakes.rear_nm_per_bar, \
             self.brakes.hold_speed_radps
         m[M_FRAME], m[M_G], m[M_IDLE] = self.frame_mass_kg, self.gravity_mps2, self.engine.idle_rpm
+        m[M_STEER_C] = self.steering_damping_nmspr
         m[M_RATIOS:] = ratios
         return m
 
     def packed(self) -> tuple:
-        """The parameter arrays of assemble_u_in, in its argument order (after out, diag)."""
+        """The parameter arrays of assemble_u_in, in its argument order (after out, diag); built once."""
+        return self._packed
+
+    @cached_property
+    def _packed(self) -> tuple:
         f, r, e = self.front, self.rear, self.engine
         return (f.spring_array, f.damping_speed_mps, f.damping_force_n,
                 r.q2_grid, r.dL_dq2_m, r.spring_torque_nm, r.damping_speed_mps, r.damping_torque_nm,

@@ -18,6 +18,7 @@ def state(bike, v=30.0, roll=0.0, roll_rate=0.0, yaw_rate=0.0):
     u[4], u[5] = v / bike.rolling_radius_front_m, v / bike.rolling_radius_rear_m
     u[6] = v
     u[8], u[9] = roll_rate, yaw_rate
+    u[10] = 0.4                     # steer rate: the steering damper acts
     return q, u
 
 
@@ -51,7 +52,8 @@ def test_entries_come_from_their_modules(bike):
     f_z = math.hypot(9.81, 30.0 * -0.2)
     assert ui[I["Tmfx"]] == pytest.approx(tx - bike.frame_mass_kg * -0.05 * f_z)
     assert (ui[I["Tmfy"]], ui[I["Tmfz"]]) == pytest.approx((ty, tz))
-    assert ui[I["Tsteer"]] == -7.0 and ui[I["g"]] == 9.81
+    assert ui[I["Tsteer"]] == pytest.approx(-7.0 - bike.steering_damping_nmspr * u[10])
+    assert ui[I["g"]] == 9.81
 
 
 def test_neutral_clutch_out_and_direct_torque(bike):

@@ -211,3 +211,45 @@ def test_profile_follows_the_limits_where_it_accelerates(profile, params):
     # the central-difference ax blurs the kinks of the gear envelope and the ends of each run
     assert np.mean(np.abs(ratio - 1) < 0.05) > 0.97
     assert np.median(ratio) == pytest.approx(1.0, abs=0.01)
+
+
+def test_lap_rider_commands_along_the_plan(track, params):
+    """The rider's command stream when the observations follow his own plan exactly (prescribed
+    observations, no plant): laps are counted at the line, he brakes where the plan decelerates,
+    throttles where it accelerates, cuts on up-shifts and pulls the clutch and blips on down-shifts."""
+    rider = Rider(track, params, seed=2, n_laps=1)
+    plan = rider.plan(0)
+    r = LimitModel(params).r_rear
+    dt_tab = params.drivetrain
+    rate = 1600.0
+    t_end = plan.lap_time_s + 0.5
+    gear = int(plan.gear[0])
+    log = []
+    for k in range(int(t_end * rate)):
+        t = k / rate
+        s = float(np.interp(t % plan.lap_time_s, plan.t_s, plan.s_m))
+        v = float(np.interp(s, plan.s_m, plan.v_mps))
+        x, y = track.position(s)
+        rpm = float(dt_tab.rpm_from_wheel(v / r, gear))
+        obs = RiderObservation(t, x, y, track.heading(s), v, float(np.interp(s, plan.s_m, plan.roll_rad)), 0.0, rpm)
+        c = rider.command(t, obs)
+        gear = c.gear
+        log.append((t, s, c.throttle, c.brake_front_bar, c.brake_rear_bar, c.gear, c.clutch,
+                    float(np.interp(s, plan.s_m, plan.ax_mps2))))
+    a = np.array(log)
+    t, s, thr, bf, br, g, clutch, ax = a.T
+    assert rider.lap == 1 and rider.distance_m == pytest.approx(track.length_m, abs=20.0)
+    braking = bf > 1.0
+    assert braking.any() and np.all(ax[braking] < 0)              # brakes only where the plan slows
+    assert bf.max() > 20.0 and br.max() > 0.0                     # ~1 g needs ~25 bar front
+    assert thr.max() > 0.8
+    assert set(np.unique(thr[braking])) <= {0.0, 0.3}               # only the down-shift blips while braking
+    ups = np.flatnonzero(np.diff(g) > 0) + 1
+    downs = np.flatnonzero(np.diff(g) < 0) + 1
+    assert len(ups) >= 3 and len(downs) >= 3
+    for i in ups:                                                 # throttle closed around the change
+        assert thr[i] == 0.0
+    for i in downs:                                               # clutch in; blip within the shift
+        assert clutch[i] == 1.0
+        window = (t >= t[i] - 0.08) & (t <= t[i] + 0.2)
+        assert thr[window].max() >= 0.3 - 1e-12

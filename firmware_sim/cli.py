@@ -1,6 +1,7 @@
 """``motobs simulate``: the truth plant ridden round a track, seen through the logger's sensors.
 
     motobs simulate --list-effects
+    motobs simulate --list-tracks
     motobs simulate --scenario lap --track nutts_like --laps 3 --effect gyro_bias:axis=z,radps=0.01 \
                     --seed 1 --out run.csv
 
@@ -25,6 +26,8 @@ def register(sub) -> None:
     p = sub.add_parser("simulate", help="simulate the bike on a track and write measured/truth logs",
                        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--list-effects", action="store_true", help="print the effect catalogue and exit")
+    p.add_argument("--list-tracks", action="store_true",
+                   help="print every track in configs/tracks with the rider's planned lap and exit")
     p.add_argument("--scenario", choices=SCENARIOS, default="lap")
     p.add_argument("--track", default="nutts_like", help="configs/tracks/NAME.yaml or a path")
     p.add_argument("--laps", type=int, default=1)
@@ -35,6 +38,30 @@ def register(sub) -> None:
     p.add_argument("--interface", default="virtual")
     p.add_argument("--channel", default="vcan0")
     p.set_defaults(func=run)
+
+
+def _list_tracks() -> int:
+    from firmware_sim.rider import load_rider_params, plan_speed_profile
+    from firmware_sim.track import TrackClosureError, available_tracks, load_track
+    from observer.config import ConfigError
+    params = load_rider_params()
+    status = 0
+    for name in available_tracks():
+        try:
+            track = load_track(name)
+        except (ConfigError, TrackClosureError) as exc:
+            print(f"{name}: INVALID: {exc}")
+            status = 2
+            continue
+        prof = plan_speed_profile(track, params)
+        print(f"{track.summary()}; planned lap {prof.lap_time_s:.2f} s, speed {prof.v_mps.min():.1f}-"
+              f"{prof.v_mps.max():.1f} m/s, gears {prof.gear.min()}-{prof.gear.max()}")
+        for c in prof.corners:
+            brake = "      -" if c.braking_s_m != c.braking_s_m else f"{c.braking_s_m:7.1f}"
+            print(f"    {c.label:>4} {c.turn:<5} R {c.min_radius_m:6.1f} m  brake {brake}  turn-in "
+                  f"{c.turn_in_s_m:7.1f}  apex {c.apex_s_m:7.1f} ({c.apex_speed_mps:4.1f} m/s)  "
+                  f"drive {c.drive_s_m:7.1f}")
+    return status
 
 
 def _plant_factory():
@@ -52,6 +79,8 @@ def run(args) -> int:
     if args.list_effects:
         sys.stdout.write(list_effects())
         return 0
+    if args.list_tracks:
+        return _list_tracks()
     try:
         effects = parse_effects(args.effect)
     except EffectError as exc:

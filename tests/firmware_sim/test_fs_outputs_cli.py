@@ -74,3 +74,9 @@ def test_cli_simulate_without_plant_says_so(tmp_path, capsys):
     assert main(["simulate", "--effect", "aero_drag:scale=9", "--out", str(tmp_path / "x.csv")]) == 2
     assert "outside" in capsys.readouterr().err
     assert main(["simulate", "--track", str(tmp_path / "none.yaml"), "--out", str(tmp_path / "x.csv")]) == 2
+
+
+def test_cli_list_tracks(capsys):
+    assert main(["simulate", "--list-tracks"]) == 0
+    out = capsys.readouterr().out
+    assert "nutts_like" in out and "planned lap" in out and "apex" in out

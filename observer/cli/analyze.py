@@ -7,6 +7,7 @@ import importlib
 # Add a line here when a subsystem brings an analyze sub-command.
 ANALYZE_MODULES: tuple[str, ...] = (
     "observer.cli.analyze_modes",
+    "observer.forces.coastdown",     # freewheel (issue 5 item 4a)
 )
 
 

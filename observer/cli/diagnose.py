@@ -1,6 +1,7 @@
 """`motobs diagnose`: find what the model gets wrong in measured logs, name the cause, measure the gain.
 
     motobs diagnose LOG.csv [LOG2.csv ...] [--config CFG] --json OUT.json [--report DIR]
+                    [--estimates EST.csv ...] [--no-observer]
     motobs diagnose --list-causes
 
 Reads only measured logs in the foundation format (never *.truth.csv or *.meta.json). CFG is the
@@ -18,6 +19,8 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="OUT.json", help="write the verdict and findings as JSON")
     p.add_argument("--report", metavar="DIR", help="write a Markdown report with PNG plots into DIR")
     p.add_argument("--list-causes", action="store_true", help="print the cause library and exit")
+    p.add_argument("--estimates", nargs="+", metavar="EST.csv",
+                   help="observer estimate CSVs (motobs estimate --out), one per log: use their innovations")
     p.add_argument("--no-observer", action="store_true",
                    help="score log-only causes only (do not run the observer for innovations)")
     p.set_defaults(func=_cmd)
@@ -39,7 +42,8 @@ def _cmd(args) -> int:
     from observer.discovery.pipeline import diagnose_files
     from observer.discovery.report import write_json, write_markdown
     try:
-        diag = diagnose_files(args.logs, args.config, use_observer=not args.no_observer)
+        diag = diagnose_files(args.logs, args.config, use_observer=not args.no_observer,
+                              estimates=args.estimates)
     except (LogError, ConfigError, ValueError, OSError) as exc:
         print(f"motobs diagnose: {exc}", file=sys.stderr)
         return 1

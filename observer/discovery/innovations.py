@@ -281,3 +281,154 @@ def refit_by_golden_section(ctx: Context, cause: str, key: str, initial: float, 
     return Candidate(cause, p, f"{key} refitted by golden section ({res.passes} passes, {res.evaluations} model runs): "
                      f"{initial:g} -> {res.x:.4g}", list(channels), float(weighted(run(initial), 'train') - res.fx),
                      practical(res.x) if practical else True, eb, ea, blk, group=cause)
+
+
+@dataclass(frozen=True)
+class Refit:
+    """One physical re-estimation through ``Innovations.rerun``: parameter ``key`` (the contract:
+    "<effect>.<parameter>" or "<effect>.<wheel>.<parameter>", simulator names) searched by golden
+    section on [lo, hi] (5.4.1) against the weighted training innovations of ``channels``."""
+
+    cause: str
+    key: str
+    nominal: float
+    lo: float
+    hi: float
+    channels: dict
+    out: Callable[[float], dict]
+    practical: Callable[[float], bool]
+
+
+_SUSP = {"fork_mm": 0.5, "rear_stroke_mm": 0.5}
+PHYSICAL_REFITS: tuple[Refit, ...] = tuple(
+    [Refit("tyre_lateral_grip", f"tyre_lateral_grip.{w}.scale", 1.0, 0.5, 1.5,
+           {"steer_stroke_mm": 1.0, **_SUSP}, (lambda x, w=w: {"wheel": w, "scale": x}), lambda x: abs(x - 1) >= 0.05)
+     for w in ("front", "rear")]
+    + [Refit("brake_gain", f"brake_gain.{w}.scale", 1.0, 0.5, 1.5,
+             {"wheel_front_radps": 1.0, "wheel_rear_radps": 1.0}, (lambda x, w=w: {"wheel": w, "scale": x}),
+             lambda x: abs(x - 1) >= 0.05) for w in ("front", "rear")]
+    + [Refit("rider_lean", "rider_lean.m_per_rad", 0.0, -0.3, 0.3, {"ay_mps2": 1.0, "steer_stroke_mm": 1.0, **_SUSP},
+             lambda x: {"m_per_rad": x}, lambda x: abs(x) >= 0.01),
+       Refit("aero_drag", "aero_drag.scale", 1.0, 0.5, 2.0, {"wheel_front_radps": 1.0, "wheel_rear_radps": 1.0, **_SUSP},
+             lambda x: {"scale": x}, lambda x: abs(x - 1) >= 0.05),
+       Refit("headwind", "headwind.mps", 0.0, -10.0, 10.0, {"wheel_front_radps": 1.0, "wheel_rear_radps": 1.0},
+             lambda x: {"mps": x, "from_deg": 0.0}, lambda x: abs(x) >= 1.0),
+       Refit("mass_offset", "mass_offset.kg", 0.0, -30.0, 60.0, {"wheel_rear_radps": 1.0, **_SUSP},
+             lambda x: {"kg": x, "x_m": 0.6, "y_m": 0.0, "z_m": 0.8}, lambda x: abs(x) >= 3.0)])
+
+#: the groups within which physical candidates compete (one explanation per group)
+REFIT_GROUP = {"aero_drag": "drag", "headwind": "drag"}
+
+
+def physical_candidates(ctx: Context, only: list[str] | None = None, *, gate_p: float = 1e-6,
+                        passes: int = 12) -> list[Candidate]:
+    """Gate each physical cause on its binned-innovation signature (PHYSICAL_SIGNATURES), then refit it
+    by golden section through ``rerun``. Absolute brackets are used (nominal values can be 0), with
+    ``passes`` reductions (the thesis's six passes from a 0.5-1.5 x bracket leave 8 % of it; the wider
+    absolute brackets here need more)."""
+    if not any(lc.innovations is not None and lc.innovations.rerun is not None for lc in ctx.logs):
+        return []
+    gates: dict[str, bool] = {}
+    out = []
+    for rf in PHYSICAL_REFITS:
+        if only is not None and rf.cause not in only:
+            continue
+        if rf.cause not in gates:
+            sig = physical_signature(ctx, rf.cause)
+            gates[rf.cause] = sig is not None and sig[1] < gate_p
+        if not gates[rf.cause]:
+            continue
+        c = _refit(ctx, rf, passes)
+        if c is not None:
+            c.group = REFIT_GROUP.get(rf.cause, rf.cause)
+            out.append(c)
+    return out
+
+
+def _refit(ctx: Context, rf: Refit, passes: int) -> Candidate | None:
+    """Golden section on the absolute bracket [lo, hi] of the Refit; held-out innovations of the nominal
+    run (LogContext.innovations) against those of the refitted run."""
+    lcs = [lc for lc in ctx.logs if lc.innovations is not None and lc.innovations.rerun is not None]
+    runs: dict[float, list] = {}
+
+    def run(v):
+        if v not in runs:
+            runs[v] = [(lc, lc.innovations.rerun({rf.key: v})) for lc in lcs]
+        return runs[v]
+
+    def weighted(v, mask_attr="train"):
+        tot = 0.0
+        for lc, inn in run(v):
+            m = getattr(lc, mask_attr)
+            for ch, w in rf.channels.items():
+                if ch in inn.nu and ch in lc.innovations.nu:
+                    s = np.sqrt(np.mean(lc.innovations.nu[ch][m] ** 2)) or 1.0
+                    tot += w * float(np.mean(inn.nu[ch][m] ** 2)) / s ** 2
+        return tot
+
+    res = golden_section(weighted, rf.lo, rf.hi, tol=0.001 * (rf.hi - rf.lo), passes=passes)
+    parts = []
+    for lc, inn in run(res.x):
+        for ch in rf.channels:
+            if ch in inn.nu and ch in lc.innovations.nu:
+                m = lc.held
+                parts.append((lc.innovations.nu[ch][m], inn.nu[ch][m], lc.block[m]))
+    from observer.discovery.causes import _pool
+    eb, ea, blk = _pool(parts)
+    return Candidate(rf.cause, rf.out(res.x), f"{rf.key} refitted by golden section on [{rf.lo:g}, {rf.hi:g}] "
+                     f"({res.passes} passes, {res.evaluations} model runs): {rf.nominal:g} -> {res.x:.4g}",
+                     list(rf.channels), float(weighted(rf.nominal) - res.fx), rf.practical(res.x), eb, ea, blk)
+
+
+# ----------------------------------------------------------------------------- from an estimate CSV
+#: observer innovation channel (observer/estimator/innovations.py OBSERVER_CHANNELS, SI units of the
+#: C rows) -> (log column, factor from the observer's unit to the log's unit). fork: q1 is extension in
+#: m, fork_mm is compression from top-out in mm, so a +1 m innovation of q1 is -1000 mm of fork_mm.
+#: swingarm (q2, rad) maps to rear_stroke_mm only through the stroke geometry (6.6.8): kept in rad.
+OBSERVER_TO_LOG: dict[str, tuple[str, float]] = {
+    "wx": ("wx_radps", 1.0), "wy": ("wy_radps", 1.0), "wz": ("wz_radps", 1.0),
+    "wheel_front": ("wheel_front_radps", 1.0), "wheel_rear": ("wheel_rear_radps", 1.0),
+    "fork": ("fork_mm", -1000.0), "swingarm": ("swingarm_rad", 1.0), "roll": ("roll_rad", 1.0),
+}
+
+
+def innovations_from_estimate(log_columns: dict[str, np.ndarray], est_columns: dict[str, np.ndarray]) -> Innovations:
+    """Innovations from an observer estimate table (``motobs estimate`` EST.csv columns innov_<c>,
+    innov_var_<c>, nis_<c>, and the estimate columns) on the log's time base. The predicted measurement
+    of a logged channel is the measured value minus its innovation."""
+    t = np.asarray(log_columns["t_s"], float)
+    te = np.asarray(est_columns["t_s"], float)
+    same = len(te) == len(t) and np.allclose(te, t)
+
+    def on_log(x):
+        x = np.asarray(x, float)
+        return x if same else np.interp(t, te, x)
+
+    nu, pred, var = {}, {}, {}
+    for c, (ch, k) in OBSERVER_TO_LOG.items():
+        col = f"innov_{c}"
+        if col not in est_columns:
+            continue
+        nu[ch] = k * on_log(est_columns[col])
+        if f"innov_used_{c}" in est_columns:
+            nu[ch] = np.where(on_log(est_columns[f"innov_used_{c}"]) > 0.5, nu[ch], np.nan)
+        if f"innov_var_{c}" in est_columns:
+            var[ch] = k * k * on_log(est_columns[f"innov_var_{c}"])
+        if ch in log_columns:
+            pred[ch] = np.asarray(log_columns[ch], float) - np.nan_to_num(nu[ch])
+    nis_cols = [c for c in est_columns if c.startswith("nis_")]
+    nis = sum(on_log(est_columns[c]) for c in nis_cols) if nis_cols else None
+    estimates = {c: on_log(v) for c, v in est_columns.items()
+                 if not c.startswith(("innov", "nis_")) and c != "t_s"}
+    return Innovations(t, nu, pred, var, nis, len(nis_cols), estimates)
+
+
+def attach_estimate_files(ctx: Context, est_paths: list[str]) -> list[str]:
+    """Use precomputed observer estimate CSVs (one per log, same order) as the innovations."""
+    from observer.discovery.logdata import check_not_truth, _read_csv_numpy
+    if len(est_paths) != len(ctx.logs):
+        raise ValueError(f"--estimates: {len(est_paths)} files for {len(ctx.logs)} logs")
+    for lc, p in zip(ctx.logs, est_paths):
+        est = _read_csv_numpy(check_not_truth(p), max_gap_periods=1e9)
+        lc.innovations = innovations_from_estimate(lc.log.columns, est.columns)
+    return [f"innovations from estimate files: {', '.join(est_paths)}"]

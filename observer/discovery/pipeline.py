@@ -23,7 +23,8 @@ import numpy as np
 from observer.discovery import causes as causes_mod
 from observer.discovery.causes import Candidate
 from observer.discovery.context import Context, build_context
-from observer.discovery.innovations import attach_innovations, innovation_candidates
+from observer.discovery.innovations import (attach_estimate_files, attach_innovations, innovation_candidates,
+                                           physical_candidates)
 from observer.discovery.logdata import LogData, load_log
 from observer.discovery.settings import Settings, load_settings
 from observer.discovery.significance import GainTest, block_bootstrap_gain, fit_percent
@@ -134,11 +135,13 @@ def _split_blocks(blocks: np.ndarray, k: int) -> np.ndarray:
 
 
 def diagnose_logs(logs: list[LogData], settings: Settings | None = None, *, use_observer: bool = True,
-                  causes: list[str] | None = None) -> Diagnosis:
+                  causes: list[str] | None = None, estimates: list[str] | None = None) -> Diagnosis:
     settings = settings or load_settings()
     ctx = build_context(logs, settings)
     notes = []
-    if use_observer:
+    if estimates:
+        notes.extend(attach_estimate_files(ctx, estimates))
+    elif use_observer:
         notes.extend(attach_innovations(ctx))
     cands: list[Candidate] = []
     for name, cause in causes_mod.REGISTRY.items():
@@ -146,6 +149,7 @@ def diagnose_logs(logs: list[LogData], settings: Settings | None = None, *, use_
             continue
         cands.extend(cause.candidates(ctx))
     cands.extend(innovation_candidates(ctx, only=causes))
+    cands.extend(physical_candidates(ctx, only=causes))
     findings, rejected = [], []
     for c in cands:
         g, why = evaluate_candidate(c, ctx)

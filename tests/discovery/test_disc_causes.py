@@ -177,3 +177,55 @@ def test_imu_engine_vibration_with_the_simulators_bracket_model():
     assert f["cause"] == "imu_engine_vibration"
     for key in ("amp_mps2", "order1_ratio", "y_ratio", "gyro_radps", "rpm_exponent"):
         assert p[key] == pytest.approx(getattr(vib, key), rel=0.25), (key, p[key], getattr(vib, key))
+
+
+def _toy_observer_with_tyre_error(true_scale=1.2):
+    """A stand-in observer whose steering prediction misses by an amount growing with |roll| unless the
+    front tyre's lateral-grip scale is right (the shape of Fig. 5.14), with rerun() for the 5.4.1 refit."""
+    def provider(columns, config_path):
+        t = columns["t_s"]
+        fs = 1.0 / np.median(np.diff(t))
+        roll = lowpass(-np.arctan(columns["wz_radps"] * columns["wheel_rear_radps"] * 0.3204 / 9.81), 1.0, fs)
+        rng = np.random.default_rng(9)
+        noise = {k: 0.1 * rng.standard_normal(len(t)) for k in ("steer_stroke_mm", "fork_mm", "rear_stroke_mm")}
+        measured_steer = lowpass(columns["steer_stroke_mm"], 3.0, fs)
+
+        def innovations(scale):
+            # a grip deficit needs extra steer: error ~ (1/scale - 1/true) |roll|
+            pred = measured_steer - 8.0 * (1.0 / scale - 1.0 / true_scale) * np.abs(roll)
+            nu = {"steer_stroke_mm": measured_steer + noise["steer_stroke_mm"] - pred,
+                  "fork_mm": noise["fork_mm"], "rear_stroke_mm": noise["rear_stroke_mm"]}
+            return innov.Innovations(t_s=t, nu=nu, predicted={"steer_stroke_mm": pred},
+                                     estimates={"roll_rad": roll, "speed_mps": columns["gps_speed_mps"]},
+                                     rerun=lambda p: innovations(p.get("tyre_lateral_grip.front.scale", 1.0)))
+        return innovations(1.0)
+    return provider
+
+
+def test_observer_hook_refits_tyre_grip_by_golden_section(provider_reset):
+    log, _ = make_lap_log(4.2, seed=33)
+    innov.register_provider(_toy_observer_with_tyre_error(1.2))
+    d = diagnose_logs([log], causes=["tyre_lateral_grip"]).as_dict()
+    f = top(d)
+    assert f["cause"] == "tyre_lateral_grip" and f["parameters"]["wheel"] == "front"
+    assert f["parameters"]["scale"] == pytest.approx(1.2, rel=0.05)
+
+
+def test_estimate_csv_adapter_converts_observer_units():
+    t = np.arange(1000) / 800.0
+    log = {"t_s": t, "fork_mm": np.full(1000, 40.0), "wz_radps": np.zeros(1000)}
+    est = {"t_s": t, "innov_fork": np.full(1000, 0.002), "innov_var_fork": np.full(1000, 1e-6),
+           "innov_wz": np.full(1000, 0.01), "innov_used_wz": np.r_[np.ones(500), np.zeros(500)],
+           "nis_fork": np.ones(1000), "speed_mps": np.full(1000, 30.0)}
+    inn = innov.innovations_from_estimate(log, est)
+    assert np.allclose(inn.nu["fork_mm"], -2.0)              # +2 mm of q1 extension = 2 mm less compression
+    assert np.allclose(inn.variance["fork_mm"], 1.0)
+    assert np.allclose(inn.predicted["fork_mm"], 42.0)
+    assert np.isnan(inn.nu["wz_radps"][600]) and inn.nu["wz_radps"][10] == pytest.approx(0.01)
+    assert inn.estimates["speed_mps"][0] == 30.0 and inn.nis_dof == 1
+
+
+@pytest.mark.slow
+def test_clean_logs_are_clean_on_19_of_20_seeds():
+    clean = sum(run(make_lap_log(5.0, seed=100 + k)[0])["verdict"] == "clean" for k in range(20))
+    assert clean >= 19

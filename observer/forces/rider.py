@@ -55,6 +55,16 @@ def frame_com_lateral_offset_m(ay, az, t_y, z_height, m_total, m_frame):
 
 
 @njit(cache=True)
+def frame_com_offset_estimate_m(ay, az, t_y, z_height, m_total, m_frame, max_offset):
+    """Eq. 4.11 clipped to the hanging-off limit; a_z below g/4 (airborne, cresting) gives 0 (no
+    information, 4.6: a_z should not stay below g)."""
+    if az < 2.45:
+        return 0.0
+    a = frame_com_lateral_offset_m(ay, az, t_y, z_height, m_total, m_frame)
+    return min(max(a, -max_offset), max_offset)
+
+
+@njit(cache=True)
 def surrogate_accelerations(roll_rad, speed_mps, yaw_rate_radps, gain, g):
     """(a'_y, a'_z) in ISO axes (m/s^2) from roll, road speed and yaw rate (4.6 surrogate channels)."""
     ay = -gain * roll_rad

@@ -6,7 +6,7 @@ import pytest
 
 from observer.forces.brakes import brake_torques
 from observer.forces.crank import crank_frame_torques
-from observer.forces.rider import frame_com_lateral_offset_m, rider_roll_torque_nm, surrogate_accelerations
+from observer.forces.rider import frame_com_lateral_offset_m, frame_com_offset_estimate_m, rider_roll_torque_nm, surrogate_accelerations
 
 
 def test_brake_torque_is_pressure_times_constant_and_opposes_rotation(bike):
@@ -81,3 +81,9 @@ def test_rider_roll_torque_sign():
     # A's mass centre moved left while upright: weight rolls the bike to the left (negative roll)
     assert rider_roll_torque_nm(0.05, 219.6, 9.81) == pytest.approx(-219.6 * 0.05 * 9.81)
     assert rider_roll_torque_nm(-0.05, 219.6, 9.81) > 0
+
+
+def test_offset_estimate_is_clipped_and_ignores_low_az():
+    assert frame_com_offset_estimate_m(-1.52, 13.9, -0.07, 0.55, 270.0, 219.6, 0.25) == pytest.approx(-0.16001, abs=1e-5)
+    assert frame_com_offset_estimate_m(-9.0, 9.81, -0.07, 0.55, 270.0, 219.6, 0.25) == -0.25
+    assert frame_com_offset_estimate_m(-1.0, 1.0, -0.07, 0.55, 270.0, 219.6, 0.25) == 0.0

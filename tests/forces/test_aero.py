@@ -1,5 +1,4 @@
 """Aero drag/lift, mechanical drag split, wheel-inertia share, coast-down consistency (4.5.5)."""
-import numpy as np
 import pytest
 
 from observer.forces.aero import aero_forces, mechanical_drag_force_n, wheel_drag_torques

@@ -1,5 +1,4 @@
 """Engine map and drive line (4.7, Table 6.1, 6.6.3)."""
-import math
 
 import numpy as np
 import pytest

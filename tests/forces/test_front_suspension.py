@@ -5,7 +5,7 @@ import pytest
 from observer.config import ConfigError, ConfigNode
 from observer.forces.front_suspension import (FrontSuspensionParams, fork_force_n, fork_sensor_mm_from_q1,
                                               q1_from_fork_sensor_mm)
-from observer.forces.spring import SpringParams, spring_force_n, spring_stroke_for_force
+from observer.forces.spring import spring_force_n, spring_stroke_for_force
 
 SPRING = {"travel_m": 0.12, "rate_npm": 19000.0, "preload_m": 0.02, "topout_rate_npm": 40000.0,
           "topout_length_m": 0.008, "bump_rate_npm": 150000.0, "bump_progression_npm2": 1.0e7,

@@ -5,8 +5,11 @@
 writes {"modes": [{"speed_mps": v, "roll_deg": r, "eigenvalues": [[re, im], ...],
                    "named": {"weave": [re, im], "capsize": [re, 0], ...},
                    "frequency_hz": {...}, "damping_ratio": {...}, "steady": {...}}]}
-Tyre law: the linear slip-stiffness tyre of the bike file (observer/model/linear_tyre.py); --rigid-tyres
-takes its no-slip limit (large stiffnesses, no relaxation).
+Tyre law (--tyre-law): MF 6.2 with slip relaxation from the bike's .tir files (observer/model/tyre_law.py,
+default when both tyres name one) or the linear slip-stiffness tyre of the bike file
+(observer/model/linear_tyre.py); --rigid-tyres takes the linear tyre's no-slip limit (large stiffnesses,
+no relaxation). Suspension, aero and drag forces come from observer/forces when the bike file has them;
+coordinates listed in locked_coordinates are held (Meijaard: suspension).
 """
 from __future__ import annotations
 
@@ -23,6 +26,9 @@ def register(sub) -> None:
     p.add_argument("--speeds", required=True, help="comma-separated speeds, m/s")
     p.add_argument("--roll-deg", type=float, default=0.0, help="steady-turn roll angle, deg (default 0)")
     p.add_argument("--rigid-tyres", action="store_true", help="no-slip limit of the linear tyre")
+    p.add_argument("--tyre-law", choices=("auto", "mf62", "linear"), default="auto",
+                   help="tyre force law: MF 6.2 from the bike's .tir files (auto when both are given) or "
+                        "the linear slip-stiffness tyre of the bike file")
     p.add_argument("--json", required=True, metavar="OUT.json")
     p.add_argument("--plot", metavar="OUT.png", help="root-locus plot of the named modes")
     p.add_argument("--max-abs", type=float, default=None,
@@ -40,14 +46,23 @@ def _speeds(text: str) -> list[float]:
     return vals
 
 
-def analyse(bike_path: str, speeds: list[float], roll_deg: float = 0.0, rigid: bool = False,
-            max_abs: float | None = None) -> dict:
+def make_law(bp, rigid: bool = False, tyre_law: str = "auto"):
+    """The force law: tyres (MF 6.2 or linear) plus the bike's force modules when it has them."""
     from observer.model.linear_tyre import LinearTyreLaw
+    from observer.model.tyre_law import MF62TyreLaw, forces_extra
+
+    if not rigid and (tyre_law == "mf62" or (tyre_law == "auto" and bp.front.tir and bp.rear.tir)):
+        return MF62TyreLaw(bp), "mf62"
+    return LinearTyreLaw(bp, rigid=rigid, extra=forces_extra(bp)), ("linear_rigid" if rigid else "linear")
+
+
+def analyse(bike_path: str, speeds: list[float], roll_deg: float = 0.0, rigid: bool = False,
+            max_abs: float | None = None, tyre_law: str = "auto") -> dict:
     from observer.model.linearise import frequency_damping, modes
     from observer.model.params import load_bike
 
     bp = load_bike(bike_path)
-    law = LinearTyreLaw(bp, rigid=rigid)
+    law, law_name = make_law(bp, rigid, tyre_law)
     out = []
     for v in speeds:
         res = modes(bp, law, v, math.radians(roll_deg))
@@ -61,7 +76,7 @@ def analyse(bike_path: str, speeds: list[float], roll_deg: float = 0.0, rigid: b
                     "frequency_hz": {n: f for n, (f, _) in fd.items()},
                     "damping_ratio": {n: z for n, (_, z) in fd.items()},
                     "steady": res["steady"]})
-    return {"bike": bp.name, "rigid_tyres": rigid, "modes": out}
+    return {"bike": bp.name, "rigid_tyres": rigid, "tyre_law": law_name, "modes": out}
 
 
 def plot(result: dict, path: str) -> None:
@@ -84,7 +99,8 @@ def plot(result: dict, path: str) -> None:
 
 
 def _cmd(args) -> int:
-    result = analyse(args.bike, _speeds(args.speeds), args.roll_deg, args.rigid_tyres, args.max_abs)
+    result = analyse(args.bike, _speeds(args.speeds), args.roll_deg, args.rigid_tyres, args.max_abs,
+                     args.tyre_law)
     with open(args.json, "w") as fh:
         json.dump(result, fh, indent=2)
     for m in result["modes"]:

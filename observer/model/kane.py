@@ -53,6 +53,7 @@ KIN_NAMES = (
     "heading_front_rad", "heading_rear_rad",
     "omega_A_x", "omega_A_y", "omega_A_z",                             # gyro, A axes, rad/s
     "loaded_radius_front_m", "loaded_radius_rear_m",
+    "spin_front_radps", "spin_rear_radps",                             # absolute wheel spin about the axle
 )
 KIN = {n: i for i, n in enumerate(KIN_NAMES)}
 N_KIN = len(KIN_NAMES)
@@ -251,6 +252,8 @@ def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
     kin[28:31] = RA.T @ om[_ROT_A]
     kin[31] = math.sqrt(rS @ rS)
     kin[32] = math.sqrt(rT @ rT)
+    kin[33] = _dot3(wG, axf)
+    kin[34] = _dot3(wD, axr)
     return mu
 
 

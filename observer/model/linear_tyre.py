@@ -69,6 +69,10 @@ class LinearTyreLaw:
         self.lagged = [t.sigma_m > 0 for t in (self.front, self.rear)]
         self.n_states = sum(self.lagged)
 
+    def vertical_stiffness(self, wheel: int) -> float:
+        """N/m of the front (0) or rear (1) tyre."""
+        return (self.front, self.rear)[wheel].k_z
+
     def _wheel(self, tyre, fz, kin, side):
         return tyre.steady(fz, kin[KIN[f"slip_vel_{side}_x"]], kin[KIN[f"slip_vel_{side}_y"]],
                            kin[KIN[f"centre_vel_{side}_x"]], kin[KIN[f"camber_{side}_rad"]])

@@ -19,15 +19,19 @@ ground speed v_lat, yaw rate u10, drive torque Trwy and steering torque Tsteer; 
 (heading frame) for the 11 speeds.
 
 Mode names come from the eigenvector shapes (displacement-equivalent amplitudes d_r = q_r, or u_r/lambda
-for speeds without a coordinate in the state; lengths divided by the wheelbase):
+for speeds without a coordinate in the state; lengths divided by the wheelbase); one mode per name, the
+slowest candidate (with stiff tyres the faster look-alikes are tyre-compliance modes); modes whose shape
+is mostly the tyre slip-lag states are relaxation modes (listed, not named):
   lateral (roll, steer, yaw, side-slip) vs in-plane (suspension, tyre deflection, spin, forward motion);
-  lateral real: capsize (roll > steer), castering (steer > roll); lateral oscillatory: weave (roll
-  comparable with steer), wobble (steer > WOBBLE_STEER_ROLL x roll); in-plane oscillatory: wheel_hop
-  (suspension stroke larger than the sprung-frame motion), suspension (bounce/pitch: frame moves more
-  than the stroke). Modes dominated by side-slip (lateral sliding of the rear contact) or by spin and
-  forward motion are tyre-slip / speed modes (listed, not named). Slip: linearised lateral velocity of
-  the wheel material points at the contacts over |lambda| and the wheelbase; a rolling mechanical mode
-  has little, a tyre mode is mostly slip.
+  lateral vs in-plane by the modal kinetic energy e_r = Re(conj(u_r) (K u)_r) of roll, steer, yaw and
+  side-slip against q1..q4 (spin and forward speed apart); lateral real: capsize (roll amplitude >
+  steer amplitude), castering (steer > roll); lateral oscillatory: weave (roll comparable with steer),
+  wobble (steer > WOBBLE_STEER_ROLL x roll); in-plane oscillatory (suspension not locked): wheel_hop
+  (tyre deflection larger than the sprung frame's motion: CoM height + pitch x half wheelbase;
+  wheel_hop_front / _rear by the larger deflection), suspension (the frame moves more than the tyres;
+  suspension_bounce / _pitch by the larger frame motion). Modes dominated by rear side-slip, or by spin
+  and forward motion, are tyre-slip / speed modes (listed, not named). In a steady turn the lateral and
+  in-plane motions couple and the names are a best assignment, not a decomposition.
 """
 from __future__ import annotations
 
@@ -39,8 +43,8 @@ from scipy import linalg, optimize
 from observer.model import kane
 
 POS_COORDS = (1, 2, 3, 4, 9, 11)
-WOBBLE_STEER_ROLL = 4.0
-SLIP_DOMINANT = 0.1      # slip > this x (roll + steer + yaw): a tyre side-slip mode (rolling modes: < 0.01)
+WOBBLE_STEER_ROLL = 4.0   # wobble: steer amplitude > this x roll amplitude (weave: comparable)
+LAG_DOMINANT = 3.0        # slip-lag states > this x the mechanical amplitude: a relaxation mode
 LAMBDA_FLOOR = 1e-3       # 1/s: neutral modes (speed, heading) keep their speed shape
 
 
@@ -142,8 +146,7 @@ def steady_state(model: ReducedModel, speed_mps: float, roll_rad: float = 0.0):
     m = bp.total_mass_kg
     for i, r in enumerate(free_pos):
         if r in (3, 4):
-            t = model.law.front if r == 3 else model.law.rear
-            x0[i] = 0.5 * m * g / t.k_z
+            x0[i] = 0.5 * m * g / model.law.vertical_stiffness(r - 3)
     x0 += [speed_mps / bp.front.radius_m, speed_mps / bp.rear.radius_m, 0.0, yaw_rate0, 0.0, 0.0]
     x0 = np.array(x0, float)
     sol = optimize.least_squares(residual, x0, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14,
@@ -208,49 +211,6 @@ def _shape_groups(model, vec, lam, params, slip_rows=None):
     return g, d
 
 
-def name_modes(model, lam, vecs, xr0):
-    """Names from shapes: returns {name: index into lam}."""
-    bp = model.params
-    q0, u0, _ = model.unpack(xr0)
-    VA = _frame_rows(q0, bp)
-    slip_rows = _slip_rows(model, xr0)
-    cands: dict[str, list[tuple[float, int]]] = {}
-    for k, l in enumerate(lam):
-        if l.imag < -1e-9:
-            continue
-        g, d = _shape_groups(model, vecs[:, k], l, bp, slip_rows)
-        lateral = g["roll"] + g["steer"] + g["yaw"] + g["side"]
-        inplane = g["stroke"] + g["tyre"] + g["spin"]
-        osc = abs(l.imag) > 1e-6 * max(1.0, abs(l))
-        name = None
-        if lateral >= inplane:
-            if g["slip"] > SLIP_DOMINANT * (g["roll"] + g["steer"] + g["yaw"]):
-                name = None                                    # tyre side-slip / relaxation mode
-            elif osc:
-                name = "wobble" if g["steer"] > WOBBLE_STEER_ROLL * g["roll"] else "weave"
-            else:
-                name = "capsize" if g["roll"] > g["steer"] else "castering"
-        else:
-            if g["spin"] > g["stroke"] + g["tyre"]:
-                name = None                                    # longitudinal slip mode
-            elif osc:
-                # sprung-frame motion: main-frame CoM height and pitch from the shape (first order)
-                dq = np.array([d.get(r, 0.0) for r in range(1, 12)], complex)
-                dz = abs(VA[0] @ dq)
-                dmu = abs(VA[1] @ dq) * 0.5 * float(np.linalg.norm(bp.points_ref["G"] - bp.points_ref["D"]))
-                stroke = abs(d.get(1, 0.0)) + bp.swingarm_length_m * abs(d.get(2, 0.0))
-                name = "wheel_hop" if stroke > dz + dmu else "suspension"
-        if name:
-            cands.setdefault(name, []).append((abs(l), k))
-    named = {}
-    for name, lst in cands.items():
-        lst.sort()
-        named[name] = lst[0][1]
-        for j, (_, k) in enumerate(lst[1:], start=2):
-            named[f"{name}_{j}"] = k
-    return named
-
-
 def _frame_rows(q0, bp, h=1e-7):
     """Rows d(height of A's CoM)/dq and d(mu)/dq at q0 (central differences), shape (2, 11)."""
     rows = np.zeros((2, 11))
@@ -264,6 +224,65 @@ def _frame_rows(q0, bp, h=1e-7):
         rows[0, r] = (kp[iz] - km[iz]) / (2 * h)
         rows[1, r] = (kp[imu] - km[imu]) / (2 * h)
     return rows
+
+
+def _energy_groups(model, vec, K):
+    """Modal kinetic energy per coordinate group: e_r = Re(conj(u_r) (K u)_r) (sums to u^H K u)."""
+    u = np.zeros(11, complex)
+    for i, r in enumerate(model.spd):
+        u[r - 1] = vec[model.n_pos + i]
+    e = np.real(np.conj(u) * (K @ u))
+    tot = max(float(e.sum()), 1e-300)
+    grp = lambda rs: max(0.0, float(sum(e[r - 1] for r in rs))) / tot
+    return {"roll": grp((9,)), "steer": grp((11,)), "yaw": grp((8, 10)), "inplane": grp((1, 2, 3, 4)),
+            "spin": grp((5, 6, 7))}
+
+
+def name_modes(model, lam, vecs, xr0):
+    """Names from shapes (module docstring): returns {name: index into lam}."""
+    bp = model.params
+    q0, u0, _ = model.unpack(xr0)
+    VA = _frame_rows(q0, bp)
+    K = kane.evaluate_all(q0, u0, bp).K.copy()
+    for r in model.locked:
+        K[r - 1, :] = K[:, r - 1] = 0.0
+    wb = float(np.linalg.norm(bp.points_ref["G"] - bp.points_ref["D"]))
+    n_mech = model.n_pos + model.n_spd
+    cands: dict[str, list[tuple[float, int]]] = {}
+    for k, l in enumerate(lam):
+        if l.imag < -1e-9:
+            continue
+        g, d = _shape_groups(model, vecs[:, k], l, bp)
+        mech = sum(g.values())
+        lag = float(np.abs(vecs[n_mech:, k]).sum())          # tyre slip-lag states (rad)
+        if lag > LAG_DOMINANT * mech:
+            continue                                           # tyre relaxation mode
+        e = _energy_groups(model, vecs[:, k], K)
+        lateral = e["roll"] + e["steer"] + e["yaw"]
+        osc = abs(l.imag) > 1e-6 * max(1.0, abs(l))
+        names = []
+        if e["spin"] > lateral + e["inplane"]:
+            continue                                           # speed / longitudinal slip mode
+        if lateral >= e["inplane"]:
+            if g["side"] > g["roll"] + g["steer"] + g["yaw"]:
+                continue                                       # rear side-slip mode
+            if osc:
+                names = ["wobble" if g["steer"] > WOBBLE_STEER_ROLL * g["roll"] else "weave"]
+            else:
+                names = ["capsize" if g["roll"] > g["steer"] else "castering"]
+        elif osc and not {1, 2} <= set(model.locked):
+            dq = np.array([d.get(r, 0.0) for r in range(1, 12)], complex)
+            dz, dpitch = abs(VA[0] @ dq), abs(VA[1] @ dq) * 0.5 * wb
+            tyre = abs(d.get(3, 0.0)) + abs(d.get(4, 0.0))
+            if tyre > dz + dpitch:
+                front = abs(d.get(3, 0.0)) > abs(d.get(4, 0.0))
+                names = ["wheel_hop", "wheel_hop_front" if front else "wheel_hop_rear"]
+            else:
+                names = ["suspension", "suspension_bounce" if dz > dpitch else "suspension_pitch"]
+        for name in names:
+            cands.setdefault(name, []).append((abs(l), k))
+    # one mode per name: the slowest candidate (faster look-alikes are tyre-compliance modes)
+    return {name: min(lst)[1] for name, lst in cands.items()}
 
 
 def _eig(model, A, rel_tol=1e-7):

@@ -79,3 +79,24 @@ def test_steady_turn_balances(moto):
     lean_eff = np.arctan2(contact_y - com[1], com[2])
     assert lean_eff < np.radians(30)
     assert info["yaw_rate_radps"] == pytest.approx(-9.81 * np.tan(lean_eff) / 20.0, rel=0.05)
+
+
+def test_cbr600rr_modes_with_mf62_and_force_modules():
+    """The thesis bike with its MF 6.2 tyres and force modules: every mode of the thesis's root locus
+    (7.8) is found from its shape at straight running, in the physical order of frequencies."""
+    from pathlib import Path
+
+    from observer.model.linearise import frequency_damping
+    from observer.model.params import load_bike
+    from observer.model.tyre_law import MF62TyreLaw
+
+    bp = load_bike(Path(__file__).resolve().parents[2] / "configs/bikes/cbr600rr.yaml")
+    law = MF62TyreLaw(bp)
+    res = L.modes(bp, law, 30.0)
+    assert res["steady"]["residual"] < 1e-8
+    assert res["steady"]["drive_torque_Nm"] > 0                  # drive balances aero and rolling drag
+    lam = {n: L.named_eigenvalue(res, n) for n in ("weave", "wobble", "capsize", "wheel_hop", "suspension")}
+    assert all(v is not None for v in lam.values()), res["named"]
+    f = {n: frequency_damping(v)[0] for n, v in lam.items()}
+    assert f["suspension"] < f["wheel_hop"] and f["weave"] < f["wobble"]
+    assert lam["capsize"].imag == 0.0

@@ -1,0 +1,109 @@
+"""Force law for the analysis tools with the project's MF 6.2 tyres (observer/tyre) and the bike's force
+modules (observer/forces): what `motobs analyze modes` linearises for a real motorcycle.
+
+Per wheel, from the model's kinematic outputs (observer/model/kane.py KIN_NAMES, contact frame ISO-W):
+    Fz    = max(0, k_z q + c_z dq/dt)          vertical tyre (bike file tyres.*), q = q3 / q4
+    Vx    = wheel-centre speed along the heading, Omega = absolute spin about the axle
+    kappa = (Omega r_e - Vx) / |Vx|            (ISO-W: -Vsx/|Vx| with the MF effective rolling radius r_e)
+    alpha = atan(Vsy / |Vx|)                   Vsy: lateral velocity of the wheel point at the contact
+    gamma = camber of the wheel
+lagged by the MF relaxation lengths (observer/tyre/relaxation.py: d(kappa')/dt = (kappa - kappa')|Vx|/sigma_x,
+likewise alpha with sigma_y), forces and moments from `tyre_scalar` (useMode 121) at the lagged slips.
+My (rolling resistance) is left out: it is inside the mechanical drag of observer/forces (4.5.5).
+Suspension, chain, crank, aero, drag torques: `BikeForces.u_in` with the engine decoupled (drive_mode 1,
+zero torque command) and zero rider steering torque, so that the steady-state solver's drive and
+steering torques are the only other inputs.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from observer.model.kane import KIN
+
+V_MIN_MPS = 0.5
+
+
+def forces_for(params):
+    """BikeForces of the bike file if it has the force-module sections, else None."""
+    if "front_suspension" not in params.sections:
+        return None
+    from observer.config import load_yaml
+    from observer.forces.assemble import BikeForces
+    return BikeForces.from_config(load_yaml(params.file))
+
+
+def forces_extra(params):
+    """`extra(q, u, kin) -> u_in` of the force modules with zero tyre forces (for LinearTyreLaw), or None."""
+    bf = forces_for(params)
+    if bf is None:
+        return None
+    drv = bf.driver(drive_mode=1.0, rear_torque_cmd_nm=0.0, clutch=0.0)
+    return lambda q, u, kin: bf.u_in(q, u, drv, None, _omega_A(kin))[0]
+
+
+def _omega_A(kin):
+    return np.array([kin[KIN["omega_A_x"]], kin[KIN["omega_A_y"]], kin[KIN["omega_A_z"]]])
+
+
+class MF62TyreLaw:
+    """MF 6.2 tyres with slip relaxation + force modules. States: [kappa'_f, alpha'_f, kappa'_r, alpha'_r]."""
+
+    n_states = 4
+
+    def __init__(self, params, forces=None):
+        from observer.tyre.params import load_tir
+        from observer.tyre.mf62_scalar import tyre_scalar
+        self._tyre = tyre_scalar
+        self.params = params
+        for t, side in ((params.front, "front"), (params.rear, "rear")):
+            if t.tir is None:
+                raise ValueError(f"{params.file}: tyres.{side}.tir is needed for the MF 6.2 tyre law")
+        self.pvec = (load_tir(params.front.tir).to_vector(), load_tir(params.rear.tir).to_vector())
+        self.vert = ((params.front.vertical_stiffness_npm, params.front.vertical_damping_nspm),
+                     (params.rear.vertical_stiffness_npm, params.rear.vertical_damping_nspm))
+        self.forces = forces if forces is not None else forces_for(params)
+        if self.forces is not None:
+            self.driver = self.forces.driver(drive_mode=1.0, rear_torque_cmd_nm=0.0, clutch=0.0)
+
+    def vertical_stiffness(self, wheel: int) -> float:
+        return self.vert[wheel][0]
+
+    def _slips(self, q, u, kin, w):
+        side = ("front", "rear")[w]
+        k, c = self.vert[w]
+        fz = max(0.0, k * q[2 + w] + c * u[2 + w])
+        vx = kin[KIN[f"centre_vel_{side}_x"]]
+        avx = max(abs(vx), V_MIN_MPS)
+        gamma = kin[KIN[f"camber_{side}_rad"]]
+        re = self._tyre(self.pvec[w], fz, 0.0, 0.0, gamma, vx, 0.0)[7]
+        kappa = (kin[KIN[f"spin_{side}_radps"]] * re - vx) / avx
+        alpha = math.atan(kin[KIN[f"slip_vel_{side}_y"]] / avx)
+        return fz, vx, avx, gamma, kappa, alpha
+
+    def steady_states(self, q, u, kin):
+        s = np.empty(4)
+        for w in range(2):
+            _, _, _, _, kappa, alpha = self._slips(q, u, kin, w)
+            s[2 * w], s[2 * w + 1] = kappa, alpha
+        return s
+
+    def inputs_and_rates(self, q, u, kin, s):
+        tyre = np.zeros(10)
+        ds = np.empty(4)
+        for w in range(2):
+            fz, vx, avx, gamma, kappa, alpha = self._slips(q, u, kin, w)
+            fx, fy, mx, my, mz, sx, sy, _ = self._tyre(self.pvec[w], fz, s[2 * w], s[2 * w + 1], gamma, vx, 0.0)
+            ds[2 * w] = (kappa - s[2 * w]) * avx / max(sx, 1e-6)
+            ds[2 * w + 1] = (alpha - s[2 * w + 1]) * avx / max(sy, 1e-6)
+            tyre[3 * w:3 * w + 3] = fx, fy, fz
+            tyre[6 + 2 * w:8 + 2 * w] = mx, mz
+        if self.forces is not None:
+            u_in, _ = self.forces.u_in(q, u, self.driver, tyre, _omega_A(kin))
+        else:
+            u_in = np.zeros(21)
+            u_in[0:6] = tyre[0:6]
+            u_in[13], u_in[15], u_in[16], u_in[18] = tyre[6], tyre[7], tyre[8], tyre[9]
+            u_in[20] = self.params.gravity_mps2
+        return u_in, ds

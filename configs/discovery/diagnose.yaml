@@ -23,6 +23,8 @@ nominal:
   mech_drag_n: 51.2                   # remaining drag Fr = -(0.7857 v + 51.2) N (eq. 4.7)
   mech_drag_n_per_mps: 0.7857         # (eq. 4.7)
   steer_stroke_straight_mm: 0.0       # steering-damper sensor zero is straight ahead (6.6.9)
+  gps_latency_s: 0.10                 # GPS fix to logger ("lagged", 6.6.12); configs/sensors.yaml gps.latency_s (estimate)
+  imu_internal_rate_hz: 1600.0        # IMU samples at 1600 Hz and averages to the output rate (6.6.4)
 
 segments:
   straight_yaw_rate_radps: 0.03       # |GPS course rate| below this is a straight (a 30 m/s bike turning

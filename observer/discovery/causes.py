@@ -303,6 +303,41 @@ def _rate_signals(lc: LogContext, ctx: Context) -> tuple[dict[str, np.ndarray], 
     return z, mask, lag
 
 
+def _front_free_rolling(lc: LogContext, ctx: Context) -> np.ndarray | None:
+    """Front wheel rolling freely at speed: front brake off (with 0.3 s margin), above 8 m/s."""
+    lg, s = lc.log, ctx.settings
+    if "wheel_front_radps" not in lg.columns:
+        return None
+    m = lowpass(wheel_speed_mps(lg, s, "front"), 1.0, lc.fs_hz) > 8.0
+    if "brake_front_bar" in lg.columns:
+        on = lg["brake_front_bar"] >= s.segments.brake_off_bar
+        k = int(0.3 * lc.fs_hz)
+        on = np.convolve(on.astype(float), np.ones(2 * k + 1), mode="same") > 0
+        m &= ~on
+    return m
+
+
+def gps_speed_lag(lc: LogContext, ctx: Context, mask: np.ndarray) -> tuple[float, float, int] | None:
+    """Lag L of gps_speed_mps behind the front wheel's road speed: at each fix arrival t_k (the held
+    value changes), v_gps(t_k) = v(t_k - L); L by golden section on the squared mismatch over the masked
+    fixes. The front wheel (pulse-lag compensated) rolls freely whenever its brake is off, so drive slip
+    (which grows with acceleration and would mimic a lag) does not enter. Returns (L, rms, fixes)."""
+    lg, s = lc.log, ctx.settings
+    if not lg.has("gps_speed_mps", "wheel_front_radps", "wheel_rear_radps"):
+        return None
+    from observer.discovery.signals import pulse_compensated_speed
+    g = lg["gps_speed_mps"]
+    k = np.flatnonzero(np.r_[False, np.diff(g) != 0])
+    k = k[mask[k]]
+    if len(k) < 30:
+        return None
+    v = lowpass(pulse_compensated_speed(lg, s, "front"), 5.0, lc.fs_hz)
+    t = lg.t_s
+    f = lambda L: float(np.mean((g[k] - np.interp(t[k] - L, t, v)) ** 2))
+    res = golden_section(f, 0.0, 0.5, tol=1e-4, passes=60)
+    return res.x, float(np.sqrt(res.fx)), len(k)
+
+
 @register
 class ChannelDelay(Cause):
     name = "channel_delay"
@@ -316,6 +351,53 @@ class ChannelDelay(Cause):
     gain_metric = "RMSE of the channel's rate signal against its partners' mean, held-out laps, before/after the shift"
 
     def candidates(self, ctx: Context) -> list[Candidate]:
+        return self._speed_group(ctx) + self._gps(ctx)
+
+    def _gps(self, ctx: Context) -> list[Candidate]:
+        """gps_speed_mps against the wheels: lag beyond the nominal GPS latency (+ half a tick of arrival
+        quantisation), per training lap; a candidate if consistent across laps."""
+        s = ctx.settings
+        nominal = s.nominal.gps_latency_s + 0.5 / ctx.logs[0].fs_hz
+        per_lap, masks = [], {}
+        for lc in ctx.logs:
+            st = _front_free_rolling(lc, ctx)
+            if st is None:
+                continue
+            masks[lc.index] = st
+            for lp in lc.laps:
+                if lp.complete and lc.train[lp.i_start]:
+                    m = np.zeros(lc.log.n, dtype=bool)
+                    m[lp.i_start:lp.i_end] = st[lp.i_start:lp.i_end]
+                    r = gps_speed_lag(lc, ctx, m)
+                    if r is not None:
+                        per_lap.append(r[0])
+        if len(per_lap) < 2:
+            return []
+        d, z = _location_and_z(np.asarray(per_lap) - nominal)
+        if z < 3.0 or d <= 0:
+            return []
+        parts = []
+        t_all = []
+        for lc in ctx.logs:
+            if lc.index not in masks:
+                continue
+            lg = lc.log
+            from observer.discovery.signals import pulse_compensated_speed
+            v = lowpass(pulse_compensated_speed(lg, s, "front"), 5.0, lc.fs_hz)
+            g = lg["gps_speed_mps"]
+            k = np.flatnonzero(np.r_[False, np.diff(g) != 0])
+            k = k[masks[lc.index][k] & lc.held[k]]
+            t = lg.t_s
+            parts.append((g[k] - np.interp(t[k] - nominal, t, v), g[k] - np.interp(t[k] - nominal - d, t, v),
+                          lc.block[k]))
+            t_all.append(k)
+        eb, ea, blk = _pool(parts)
+        return [Candidate(self.name, {"channel": "gps_speed_mps", "s": d},
+                          f"gps_speed_mps lags the wheels' road speed by {1e3 * (d + nominal):.1f} ms, "
+                          f"{1e3 * d:.1f} ms more than the nominal GPS latency (z = {z:.1f} over training laps)",
+                          ["gps_speed_mps"], z, d >= s.practical.delay_s, eb, ea, blk, unit="m/s")]
+
+    def _speed_group(self, ctx: Context) -> list[Candidate]:
         per_pair: dict[tuple[str, str], list[float]] = {}
         sigs = {}
         for lc in ctx.logs:

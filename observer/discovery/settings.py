@@ -30,6 +30,8 @@ class Nominal:
     mech_drag_n: float
     mech_drag_n_per_mps: float
     steer_stroke_straight_mm: float
+    gps_latency_s: float
+    imu_internal_rate_hz: float
 
     def radius(self, wheel: str) -> float:
         return self.wheel_radius_front_m if wheel == "front" else self.wheel_radius_rear_m

@@ -178,3 +178,15 @@ def make_coast_log(seed=0, v0=60.0, v_end=15.0, cda_scale=1.0, headwind_mps=0.0,
             "shaft_rpm": v / s.nominal.wheel_radius_rear_m * 3 * 60 / (2 * np.pi),
             "gps_lat_deg": lat[hold], "gps_lon_deg": lon[hold], "gps_speed_mps": v[hold]}
     return LogData(cols, source=f"synthetic-coast(seed={seed})"), {"v": v, "a": a}
+
+
+def add_gps_latency(log, latency_s):
+    """Re-hold the GPS channels so that each fix arrives latency_s after its epoch (as firmware_sim)."""
+    t = log.t_s
+    for c in ("gps_lat_deg", "gps_lon_deg", "gps_speed_mps"):
+        x = log.columns[c]
+        k = np.flatnonzero(np.r_[True, np.diff(x) != 0])
+        epochs, vals = t[k], x[k]
+        i = np.clip(np.searchsorted(epochs + latency_s, t, side="right") - 1, 0, len(vals) - 1)
+        log.columns[c] = vals[i]
+    return log

@@ -165,7 +165,11 @@ def test_imu_engine_vibration_with_the_simulators_bracket_model():
     t = log.t_s
     t16 = np.arange(2 * len(t)) / 1600.0
     rpm16 = np.interp(t16, t, log["rpm"])
-    acc, gyr = imu.engine_vibration(t16, crank_angle_rad(t16, rpm16), vib)
+    import inspect
+    args = [t16, crank_angle_rad(t16, rpm16)]
+    if "omega_crank" in inspect.signature(imu.engine_vibration).parameters:
+        args.append(2 * np.pi * rpm16 / 60.0)
+    acc, gyr = imu.engine_vibration(*args, vib)[:2]
     acc8 = acc.reshape(-1, 2, 3).mean(axis=1)
     gyr8 = gyr.reshape(-1, 2, 3).mean(axis=1)
     for k, ch in enumerate(("ax_mps2", "ay_mps2", "az_mps2")):
@@ -229,3 +233,20 @@ def test_estimate_csv_adapter_converts_observer_units():
 def test_clean_logs_are_clean_on_19_of_20_seeds():
     clean = sum(run(make_lap_log(5.0, seed=100 + k)[0])["verdict"] == "clean" for k in range(20))
     assert clean >= 19
+
+
+def test_gps_speed_delay_beyond_the_nominal_latency():
+    # the simulator's default channel_delay: gps_speed_mps, 10 ms on top of the 0.10 s GPS latency
+    from .synth import add_gps_latency
+    log, _ = make_lap_log(5.0, seed=52)
+    add_gps_latency(log, 0.10 + 0.010)
+    f = top(run(log))
+    assert f["cause"] == "channel_delay" and f["parameters"]["channel"] == "gps_speed_mps"
+    assert f["parameters"]["s"] == pytest.approx(0.010, rel=0.25)
+
+
+def test_nominal_gps_latency_is_clean():
+    from .synth import add_gps_latency
+    log, _ = make_lap_log(5.0, seed=53)
+    add_gps_latency(log, 0.10)
+    assert run(log)["verdict"] == "clean"

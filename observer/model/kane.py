@@ -303,6 +303,15 @@ def udot_nonlinear(q, u, u_in, p, mass, inertia, r_aero, mu0, k66_extra=0.0):
     return cholesky_solve(K, fs + Bf @ u_in), mu
 
 
+@njit(cache=True)
+def solve_udot(K, fstar, Bf, u_in, k66_extra=0.0):
+    """du/dt from one evaluate() result and the inputs: the truth plant's sequence is
+    evaluate(...) -> kin (slips, cambers) -> tyre and force models -> u_in -> solve_udot."""
+    Kc = K.copy()
+    Kc[5, 5] += k66_extra
+    return cholesky_solve(Kc, fstar + Bf @ u_in)
+
+
 class Workspace:
     """Preallocated arrays for repeated evaluation from Python."""
 

@@ -4,7 +4,7 @@
     columns = SensorSuite(track.origin, seed=1, mods=sensor_modifications(effects)).measure(truth)
 """
 from firmware_sim.sensors.truth import TruthSignals, rotation_n_a, specific_force_from_kinematics
-from firmware_sim.sensors.suite import SensorSuite, load_sensor_config, delayed
+from firmware_sim.sensors.suite import LoggerStream, SensorSuite, load_sensor_config
 
-__all__ = ["TruthSignals", "SensorSuite", "load_sensor_config", "rotation_n_a",
-           "specific_force_from_kinematics", "delayed"]
+__all__ = ["TruthSignals", "SensorSuite", "LoggerStream", "load_sensor_config", "rotation_n_a",
+           "specific_force_from_kinematics"]

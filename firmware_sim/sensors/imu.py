@@ -48,47 +48,64 @@ def small_rotation(angles_rad) -> np.ndarray:
     return (rx @ ry @ rz).T
 
 
+def backward_rate(t_s: np.ndarray, x: np.ndarray, prev: tuple | None):
+    """d x / dt by backward differences, continuing from ``prev`` = (t, x) of the previous chunk
+    (the very first sample uses the forward difference). Chunking does not change the result."""
+    t = np.asarray(t_s, dtype=float)
+    x = np.asarray(x, dtype=float)
+    if prev is None:
+        tp, xp = t[:1] - (t[1] - t[0]), x[:1] - (x[1] - x[0])
+    else:
+        tp, xp = np.atleast_1d(float(prev[0])), np.asarray(prev[1], dtype=float).reshape((1,) + x.shape[1:])
+    tt = np.concatenate([tp, t])
+    xx = np.concatenate([xp, x])
+    dt = np.diff(tt)
+    return np.diff(xx, axis=0) / (dt[:, None] if x.ndim > 1 else dt)
+
+
 def _transmissibility(f_hz, fn, zeta):
     u = f_hz / fn
     return 1.0 / np.sqrt((1 - u * u) ** 2 + (2 * zeta * u) ** 2)
 
 
-def engine_vibration(t_s, crank_rad, vib: VibrationParams):
-    """(accel (N,3), gyro (N,3)) vibration signals at the truth rate, phase-locked to the crank."""
+def engine_vibration(t_s, crank_rad, omega_crank, vib: VibrationParams, lf_state=None):
+    """(accel (N,3), gyro (N,3), lf_state) vibration at the truth rate, phase-locked to the crank.
+    ``lf_state`` carries the low-frequency error filter between chunks (None: start settled)."""
     t = np.asarray(t_s, dtype=float)
     theta = np.asarray(crank_rad, dtype=float)
-    omega_crank = np.gradient(theta, t)                     # rad/s
     f_rot = np.abs(omega_crank) / (2 * np.pi)               # engine rotation frequency, Hz
     f_ref = vib.rpm_ref / 60.0
-    h_ref = _transmissibility(0.5 * f_ref, vib.bracket_hz, vib.bracket_zeta)
-    level = np.zeros_like(t)                                # normalised amplitude of the 0.5 line
     acc = np.zeros((len(t), 3))
     gyr = np.zeros((len(t), 3))
     axis_acc = np.array([vib.x_ratio, vib.y_ratio, 1.0]) * vib.amp_mps2
     axis_gyr = np.array([vib.gyro_x_ratio, 1.0, 1.0]) * vib.gyro_radps
-    phase_acc = np.array([0.4, 1.3, 0.0])                   # fixed, distinct phases per axis
-    h1_ref = _transmissibility(f_ref, vib.bracket_hz, vib.bracket_zeta)
+    phase = np.array([0.4, 1.3, 0.0])                       # fixed, distinct phases per axis
+    level = np.zeros_like(t)                                # normalised amplitude of the 0.5 line
     for order, weight in ((0.5, 1.0), (1.0, vib.order1_ratio)):
-        f = order * f_rot
+        h_ref = _transmissibility(order * f_ref, vib.bracket_hz, vib.bracket_zeta)
         # weight is the line's amplitude ratio at rpm_ref; the rpm dependence is (f/f_ref)^p |H(f)|
-        h_at_ref = h_ref if order == 0.5 else h1_ref
-        a = weight * (f_rot / f_ref) ** vib.rpm_exponent * _transmissibility(f, vib.bracket_hz, vib.bracket_zeta) / h_at_ref
+        a = weight * (f_rot / f_ref) ** vib.rpm_exponent * _transmissibility(order * f_rot, vib.bracket_hz,
+                                                                             vib.bracket_zeta) / h_ref
         if order == 0.5:
             level = a
-        s = np.sin(order * theta[:, None] + phase_acc[None, :] + order)
+        s = np.sin(order * theta[:, None] + phase[None, :] + order)
         acc += a[:, None] * axis_acc[None, :] * s
         gyr += a[:, None] * axis_gyr[None, :] * s
-    # low-frequency (rectified) error ~ level^2, first-order lag (exact discretisation)
-    dt = (t[-1] - t[0]) / (len(t) - 1)                     # uniform grid (TruthSignals.validate)
+    # low-frequency (rectified) error ~ level^2, first-order lag, exact discretisation
+    dt = (t[-1] - t[0]) / (len(t) - 1)
     k = 1.0 - np.exp(-dt / vib.lf_tau_s)
     target = level * level
-    lf, _ = lfilter([k], [1.0, -(1.0 - k)], target, zi=[(1.0 - k) * target[0]])
+    zi = [(1.0 - k) * target[0]] if lf_state is None else lf_state
+    lf, zf = lfilter([k], [1.0, -(1.0 - k)], target, zi=zi)
     acc[:, 1] += vib.lf_y_mps2 * lf
     acc[:, 2] += vib.lf_z_mps2 * lf
-    return acc, gyr
+    return acc, gyr, zf
 
 
 class Imu:
+    """Stateful: ``process`` consumes consecutive truth chunks of even length (pairs of 1600 Hz
+    samples) and returns the 800 Hz outputs for them; one chunk = the whole record."""
+
     def __init__(self, node, rng_accel: np.random.Generator, rng_gyro: np.random.Generator,
                  gyro_bias_radps=(0.0, 0.0, 0.0), vibration: VibrationParams | None = None,
                  mount_a_m=None):
@@ -105,21 +122,32 @@ class Imu:
         self.rng_gyr = rng_gyro
         self.bias = np.asarray(gyro_bias_radps, dtype=float)
         self.vibration = vibration
+        self._prev_omega = None      # (t, omega) of the last sample seen: alpha by backward difference
+        self._prev_crank = None      # (t, crank angle): engine speed for the vibration lines
+        self._lf = None
 
     def ideal(self, truth):
         """Specific force and angular velocity at the mount, IMU axes, truth rate (no errors)."""
         r = self.mount - truth.ref_point_a_m
-        f = transfer_specific_force(truth.specific_force_ref_a_mps2, truth.omega_a_radps, truth.alpha(), r)
+        alpha = truth.alpha_a_radps2
+        if alpha is None:
+            alpha = backward_rate(truth.t_s, truth.omega_a_radps, self._prev_omega)
+        self._prev_omega = (truth.t_s[-1], truth.omega_a_radps[-1])
+        f = transfer_specific_force(truth.specific_force_ref_a_mps2, truth.omega_a_radps, alpha, r)
         return f @ self.rot.T, truth.omega_a_radps @ self.rot.T
 
-    def measure(self, truth) -> dict[str, np.ndarray]:
+    def process(self, truth) -> dict[str, np.ndarray]:
         if abs(truth.rate_hz - self.fs) > 1e-6 * self.fs:
             raise ValueError(f"IMU samples at {self.fs:g} Hz internally; truth is at {truth.rate_hz:.6g} Hz")
+        if truth.n % 2:
+            raise ValueError("IMU: a truth chunk must hold whole pairs of 1600 Hz samples (even length)")
         f, w = self.ideal(truth)
         if self.vibration is not None:
-            va, vg = engine_vibration(truth.t_s, truth.crank_rad, self.vibration)
+            omega_crank = backward_rate(truth.t_s, truth.crank_rad, self._prev_crank)
+            va, vg, self._lf = engine_vibration(truth.t_s, truth.crank_rad, omega_crank, self.vibration, self._lf)
             f = f + va
             w = w + vg
+        self._prev_crank = (truth.t_s[-1], truth.crank_rad[-1])
         w = w + self.bias
         f = f + self.rng_acc.normal(0.0, self.acc_sigma, f.shape)
         w = w + self.rng_gyr.normal(0.0, self.gyr_sigma, w.shape)
@@ -129,9 +157,8 @@ class Imu:
             w = np.round(w / self.gyr_res) * self.gyr_res
         f = np.clip(f, -self.acc_range, self.acc_range)      # saturation at the range
         w = np.clip(w, -self.gyr_range, self.gyr_range)
-        n = (len(truth.t_s) // 2) * 2
-        f = 0.5 * (f[0:n:2] + f[1:n:2])          # 1600 Hz -> 800 Hz moving average (6.6.4)
-        w = 0.5 * (w[0:n:2] + w[1:n:2])
+        f = 0.5 * (f[0::2] + f[1::2])          # 1600 Hz -> 800 Hz moving average (6.6.4)
+        w = 0.5 * (w[0::2] + w[1::2])
         names = ("ax_mps2", "ay_mps2", "az_mps2", "wx_radps", "wy_radps", "wz_radps")
         cols = np.column_stack([f, w])
         return {nm: cols[:, i] for i, nm in enumerate(names)}

@@ -66,14 +66,17 @@ class PulseSpeedSensor:
         te = np.sort(te)
         if self.timer_resolution_s > 0:
             te = np.round(te / self.timer_resolution_s) * self.timer_resolution_s
-        return self._debounce(te)
+        return te
 
-    def _debounce(self, te: np.ndarray) -> np.ndarray:
+    def debounce(self, te: np.ndarray, last: float | None = None) -> np.ndarray:
+        """Drop edges within debounce_s of the previous accepted one (``last``: carried from before)."""
         if te.size == 0 or self.debounce_s <= 0:
             return te
         keep = np.ones(te.size, dtype=bool)
-        last = te[0]
-        for i in range(1, te.size):
+        start = 0
+        if last is None:
+            last, start = te[0], 1
+        for i in range(start, te.size):
             if te[i] - last < self.debounce_s:
                 keep[i] = False
             else:
@@ -95,7 +98,31 @@ class PulseSpeedSensor:
         return out
 
     def measure(self, t_s, angle_rad, tick_s) -> np.ndarray:
-        return self.speed_at(tick_s, self.edge_times(t_s, angle_rad))
+        """Whole-record measurement (the same as one chunk through a PulseChannel)."""
+        return PulseChannel(self).process(t_s, angle_rad, tick_s)
+
+
+class PulseChannel:
+    """The channel's state between chunks: the last truth sample (so the interval across the chunk
+    boundary is searched for edges) and the last two accepted edges (period, debounce, timeout)."""
+
+    def __init__(self, sensor: PulseSpeedSensor):
+        self.sensor = sensor
+        self._last_sample: tuple[float, float] | None = None
+        self._edges = np.empty(0)
+
+    def process(self, t_s, angle_rad, tick_s) -> np.ndarray:
+        t = np.asarray(t_s, dtype=float)
+        th = np.asarray(angle_rad, dtype=float)
+        if self._last_sample is not None:
+            t = np.concatenate([[self._last_sample[0]], t])
+            th = np.concatenate([[self._last_sample[1]], th])
+        self._last_sample = (float(t[-1]), float(th[-1]))
+        last = float(self._edges[-1]) if self._edges.size else None
+        new = self.sensor.debounce(self.sensor.edge_times(t, th), last) if len(t) > 1 else np.empty(0)
+        edges = np.concatenate([self._edges, new])
+        self._edges = edges[-2:]
+        return self.sensor.speed_at(tick_s, edges)
 
 
 def pulse_sensor_from_config(node, rng: np.random.Generator | None) -> PulseSpeedSensor:

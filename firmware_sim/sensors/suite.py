@@ -12,10 +12,13 @@ Effects acting here (firmware_sim.effects.SensorModifications):
 - stroke_sensor_offset: added to the potentiometer's physical position (before the ADC);
 - channel_delay: the channel's sensor sees the truth ``s`` seconds late (the truth is re-sampled at
   t - s, the first sample held); only that column is replaced, with the same noise realisation.
+
+Streaming: ``SensorSuite.stream()`` gives a ``LoggerStream`` whose ``push(chunk)`` consumes consecutive
+truth chunks (even lengths) and returns their ticks; ``measure(truth)`` is one push of the whole record,
+so a live logger and a batch run give the same samples.
 """
 from __future__ import annotations
 
-from dataclasses import replace, fields
 from pathlib import Path
 
 import numpy as np
@@ -27,7 +30,7 @@ from firmware_sim.geodesy import GeoOrigin
 from firmware_sim.sensors.adc import AdcChannel
 from firmware_sim.sensors.gps import GearAssistant, Gps
 from firmware_sim.sensors.imu import Imu
-from firmware_sim.sensors.pulses import pulse_sensor_from_config
+from firmware_sim.sensors.pulses import PulseChannel, pulse_sensor_from_config
 from firmware_sim.sensors.streams import sensor_rng
 from firmware_sim.sensors.strokes import ForkGeometry, RearStrokeGeometry, SteeringDamperGeometry
 from firmware_sim.sensors.truth import TruthSignals
@@ -100,59 +103,15 @@ class SensorSuite:
 
     # -- the chain ----------------------------------------------------------------------------
     def measure(self, truth: TruthSignals) -> dict[str, np.ndarray]:
+        """The whole record at once (identical to streaming it in chunks through ``stream()``)."""
         truth.validate(self.truth_rate)
-        out = self._measure_all(truth)
-        for channel, delay in self.mods.channel_delay_s.items():
-            if delay > 0:
-                out[channel] = self._measure_all(delayed(truth, delay))[channel]
-        return out
+        if truth.n % 2:
+            truth = truth.slice(0, truth.n - 1)        # whole 800 Hz ticks only
+        return self.stream().push(truth)
 
-    def _measure_all(self, truth: TruthSignals) -> dict[str, np.ndarray]:
-        n_out = truth.n // 2
-        j = 2 * np.arange(n_out) + 1                 # truth index of each logger tick
-        tick = truth.t_s[j]
-        out: dict[str, np.ndarray] = {"t_s": tick}
-        rng = lambda name: sensor_rng(self.seed, name)
-
-        imu = Imu(self.cfg.child("imu"), rng("imu_accel"), rng("imu_gyro"), self.mods.gyro_bias_radps,
-                  self.mods.vibration, mount_a_m=self.imu_mount)
-        out.update({k: v[:n_out] for k, v in imu.measure(truth).items()})
-
-        for col, section, angle, scale in (
-                ("wheel_front_radps", "wheel_front", truth.wheel_front_rad, 1.0),
-                ("wheel_rear_radps", "wheel_rear", truth.wheel_rear_rad, 1.0),
-                ("rpm", "engine_speed", truth.crank_rad, RPM_PER_RADPS),
-                ("shaft_rpm", "output_shaft", self._shaft_angle(truth), RPM_PER_RADPS)):
-            sensor = pulse_sensor_from_config(self.cfg.child(section), rng(section))
-            out[col] = scale * sensor.measure(truth.t_s, angle, tick)
-
-        thr = self.cfg.child("throttle")
-        d0, d1 = thr.number("digits_closed", ge=0), thr.number("digits_open", gt=0)
-        adc = AdcChannel(float((1 << self.bits) - 1), self.bits, self.noise_digits)   # 1 digit per unit
-        digits = adc.digits(d0 + np.clip(truth.throttle[j], 0, 1) * (d1 - d0), rng("throttle"))
-        lo, hi = d0 - 3 * self.noise_digits, d1 + 3 * self.noise_digits   # auto-calibration sweep (6.6.2)
-        out["throttle_pct"] = (digits - lo) * 100.0 / (hi - lo)
-
-        offs = self.mods.stroke_offset_mm
-        fork = self._adc("fork")
-        out["fork_mm"] = fork.measure(fork.raw_at_zero + self.fork_geom.stroke_mm(truth.fork_extension_m[j])
-                                      + offs.get("fork_mm", 0.0), rng("fork"))
-        rear = self._adc("rear")
-        out["rear_stroke_mm"] = rear.measure(rear.raw_at_zero + self.rear_geom.stroke_mm(truth.swingarm_rad[j])
-                                             + offs.get("rear_stroke_mm", 0.0), rng("rear_stroke"))
-        steer = self._adc("steering")
-        out["steer_stroke_mm"] = steer.measure(steer.raw_at_zero + self.steer_geom.stroke_mm(truth.steer_rad[j])
-                                               + offs.get("steer_stroke_mm", 0.0), rng("steer_stroke"))
-        for col, section, sig in (("brake_front_bar", "brake_front", truth.brake_front_bar),
-                                  ("brake_rear_bar", "brake_rear", truth.brake_rear_bar)):
-            ch = self._adc(section, "full_scale_bar")
-            out[col] = ch.measure(np.maximum(sig[j], 0.0), rng(section))
-
-        gps = Gps(self.cfg.child("gps"), self.origin, rng("gps"))
-        out.update(gps.measure(truth, tick))
-        assistant = GearAssistant(self.cfg.child("gear_assistant"), self.drivetrain)
-        out["gear"] = assistant.calculate(out["rpm"], out["gps_speed_mps"])
-        return out
+    def stream(self) -> "LoggerStream":
+        """A fresh logger that takes consecutive truth chunks (even lengths) and returns their ticks."""
+        return LoggerStream(self)
 
     def _shaft_angle(self, truth: TruthSignals) -> np.ndarray:
         if truth.output_shaft_rad is not None:
@@ -160,20 +119,84 @@ class SensorSuite:
         return truth.wheel_rear_rad * self.drivetrain.final_ratio
 
 
-def delayed(truth: TruthSignals, delay_s: float) -> TruthSignals:
-    """The truth as a sensor sees it ``delay_s`` late: every signal re-sampled at t - delay (held at the
-    start); the time base itself is unchanged."""
-    t = truth.t_s
-    tq = t - delay_s
-    kw = {}
-    for f in fields(truth):
-        v = getattr(truth, f.name)
-        if f.name in ("t_s", "ref_point_a_m", "position_point_a_m") or v is None:
-            continue
-        if v.ndim == 2:
-            kw[f.name] = np.column_stack([np.interp(tq, t, v[:, i]) for i in range(v.shape[1])])
-        elif f.name == "gear":
-            kw[f.name] = v[np.clip(np.searchsorted(t, tq, side="right") - 1, 0, len(t) - 1)]
-        else:
-            kw[f.name] = np.interp(tq, t, v)
-    return replace(truth, **kw)
+class LoggerStream:
+    """The logger running: every sensor with its state (pulse edges, GPS fixes, filters, noise
+    streams). ``push(chunk)`` returns the columns of the chunk's 800 Hz ticks. Chunking never changes
+    the output: the state carries everything across chunk boundaries (tests check this)."""
+
+    _PULSES = (("wheel_front_radps", "wheel_front", 1.0), ("wheel_rear_radps", "wheel_rear", 1.0),
+               ("rpm", "engine_speed", RPM_PER_RADPS), ("shaft_rpm", "output_shaft", RPM_PER_RADPS))
+
+    def __init__(self, suite: SensorSuite, apply_delays: bool = True):
+        self.suite = suite
+        cfg = suite.cfg
+        rng = lambda name: sensor_rng(suite.seed, name)
+        self.imu = Imu(cfg.child("imu"), rng("imu_accel"), rng("imu_gyro"), suite.mods.gyro_bias_radps,
+                       suite.mods.vibration, mount_a_m=suite.imu_mount)
+        self.pulses = {col: (PulseChannel(pulse_sensor_from_config(cfg.child(sec), rng(sec))), scale)
+                       for col, sec, scale in self._PULSES}
+        self.rng = {name: rng(name) for name in ("throttle", "fork", "rear_stroke", "steer_stroke",
+                                                 "brake_front", "brake_rear")}
+        self.gps = Gps(cfg.child("gps"), suite.origin, (rng("gps"), rng("gps_white"), rng("gps_speed")))
+        self.assistant = GearAssistant(cfg.child("gear_assistant"), suite.drivetrain)
+        thr = cfg.child("throttle")
+        self.d0, self.d1 = thr.number("digits_closed", ge=0), thr.number("digits_open", gt=0)
+        self.adc = {sec: suite._adc(sec, key) for sec, key in (("fork", "full_scale_mm"), ("rear", "full_scale_mm"),
+                                                                ("steering", "full_scale_mm"),
+                                                                ("brake_front", "full_scale_bar"),
+                                                                ("brake_rear", "full_scale_bar"))}
+        # channel_delay: that channel comes from a twin logger fed with the truth `delay` late
+        self.delayed = {}
+        self._history: TruthSignals | None = None
+        self._max_delay = 0.0
+        if apply_delays:
+            for channel, delay in suite.mods.channel_delay_s.items():
+                if delay > 0:
+                    self.delayed[channel] = (delay, LoggerStream(suite, apply_delays=False))
+                    self._max_delay = max(self._max_delay, delay)
+
+    def push(self, truth: TruthSignals) -> dict[str, np.ndarray]:
+        truth.validate(self.suite.truth_rate)
+        out = self._process(truth)
+        if self.delayed:
+            hist = truth if self._history is None else self._history.concat(truth)
+            for channel, (delay, twin) in self.delayed.items():
+                out[channel] = twin._process(hist.resample(truth.t_s - delay))[channel]
+            keep = int(np.ceil(self._max_delay * self.suite.truth_rate)) + 2
+            self._history = hist.slice(max(hist.n - keep, 0), hist.n)
+        return out
+
+    def _process(self, truth: TruthSignals) -> dict[str, np.ndarray]:
+        if truth.n % 2:
+            raise ValueError("logger: a truth chunk must hold whole pairs of 1600 Hz samples (even length)")
+        s = self.suite
+        j = np.arange(1, truth.n, 2)                 # truth index of each logger tick
+        tick = truth.t_s[j]
+        out: dict[str, np.ndarray] = {"t_s": tick}
+        out.update(self.imu.process(truth))
+        for col, (channel, scale) in self.pulses.items():
+            angle = {"wheel_front_radps": truth.wheel_front_rad, "wheel_rear_radps": truth.wheel_rear_rad,
+                     "rpm": truth.crank_rad, "shaft_rpm": None}[col]
+            if angle is None:
+                angle = s._shaft_angle(truth)
+            out[col] = scale * channel.process(truth.t_s, angle, tick)
+
+        unit = AdcChannel(float((1 << s.bits) - 1), s.bits, s.noise_digits)    # 1 digit per unit
+        digits = unit.digits(self.d0 + np.clip(truth.throttle[j], 0, 1) * (self.d1 - self.d0), self.rng["throttle"])
+        lo, hi = self.d0 - 3 * s.noise_digits, self.d1 + 3 * s.noise_digits    # auto-calibration sweep (6.6.2)
+        out["throttle_pct"] = (digits - lo) * 100.0 / (hi - lo)
+
+        offs = s.mods.stroke_offset_mm
+        for col, sec, stream, stroke in (
+                ("fork_mm", "fork", "fork", s.fork_geom.stroke_mm(truth.fork_extension_m[j])),
+                ("rear_stroke_mm", "rear", "rear_stroke", s.rear_geom.stroke_mm(truth.swingarm_rad[j])),
+                ("steer_stroke_mm", "steering", "steer_stroke", s.steer_geom.stroke_mm(truth.steer_rad[j]))):
+            ch = self.adc[sec]
+            out[col] = ch.measure(ch.raw_at_zero + stroke + offs.get(col, 0.0), self.rng[stream])
+        for col, sec, sig in (("brake_front_bar", "brake_front", truth.brake_front_bar),
+                              ("brake_rear_bar", "brake_rear", truth.brake_rear_bar)):
+            out[col] = self.adc[sec].measure(np.maximum(sig[j], 0.0), self.rng[sec])
+
+        out.update(self.gps.process(truth, tick))
+        out["gear"] = self.assistant.calculate(out["rpm"], out["gps_speed_mps"])
+        return out

@@ -85,8 +85,8 @@ class TruthSignals:
     def validate(self, rate_hz: float | None = None) -> None:
         """Shapes, finiteness and a uniform time grid; errors name the field (and the first bad sample)."""
         t = np.asarray(self.t_s, dtype=float)
-        if t.ndim != 1 or len(t) < 4:
-            raise ValueError("truth field 't_s': expected a 1-D array of at least 4 samples")
+        if t.ndim != 1 or len(t) < 1:
+            raise ValueError("truth field 't_s': expected a 1-D array of at least 1 sample")
         n = len(t)
         for f in fields(self):
             v = getattr(self, f.name)
@@ -107,6 +107,8 @@ class TruthSignals:
         if np.any(dt <= 0):
             i = int(np.flatnonzero(dt <= 0)[0])
             raise ValueError(f"truth field 't_s': not strictly increasing at sample {i + 1}")
+        if n < 2:
+            return
         h = (t[-1] - t[0]) / (n - 1)
         if np.max(np.abs(dt - h)) > 1e-6 * h + 1e-12:
             i = int(np.argmax(np.abs(dt - h)))
@@ -118,10 +120,34 @@ class TruthSignals:
     def position_point(self) -> np.ndarray:
         return self.ref_point_a_m if self.position_point_a_m is None else self.position_point_a_m
 
-    def alpha(self) -> np.ndarray:
-        if self.alpha_a_radps2 is not None:
-            return self.alpha_a_radps2
-        return np.gradient(self.omega_a_radps, self.t_s, axis=0)
+    # -- chunks (streaming) -----------------------------------------------------------------
+    def per_sample_fields(self) -> tuple[str, ...]:
+        return tuple(f.name for f in fields(self) if f.name not in _POINTS and getattr(self, f.name) is not None)
+
+    def slice(self, i0: int, i1: int) -> "TruthSignals":
+        kw = {name: getattr(self, name)[i0:i1] for name in self.per_sample_fields()}
+        return TruthSignals(ref_point_a_m=self.ref_point_a_m, position_point_a_m=self.position_point_a_m, **kw)
+
+    def concat(self, other: "TruthSignals") -> "TruthSignals":
+        kw = {name: np.concatenate([getattr(self, name), getattr(other, name)]) for name in self.per_sample_fields()}
+        return TruthSignals(ref_point_a_m=self.ref_point_a_m, position_point_a_m=self.position_point_a_m, **kw)
+
+    def resample(self, t_query: np.ndarray) -> "TruthSignals":
+        """Every signal at the query times (linear; held before the first and after the last sample;
+        the gear zero-order held); the result carries t_query as its time base."""
+        t = self.t_s
+        kw = {"t_s": np.asarray(t_query, dtype=float)}
+        for name in self.per_sample_fields():
+            if name == "t_s":
+                continue
+            v = getattr(self, name)
+            if v.ndim == 2:
+                kw[name] = np.column_stack([np.interp(t_query, t, v[:, i]) for i in range(v.shape[1])])
+            elif name == "gear":
+                kw[name] = v[np.clip(np.searchsorted(t, t_query, side="right") - 1, 0, len(t) - 1)]
+            else:
+                kw[name] = np.interp(t_query, t, v)
+        return TruthSignals(ref_point_a_m=self.ref_point_a_m, position_point_a_m=self.position_point_a_m, **kw)
 
 
 def rotation_n_a(yaw, roll, pitch=None) -> np.ndarray:

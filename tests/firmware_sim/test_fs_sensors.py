@@ -270,3 +270,24 @@ def test_gps_antenna_lever_arm_in_a_leaned_turn(turn):
     # leaning right in a right turn moves the high antenna towards the turn centre
     cx, cy = info["centre"]
     assert np.hypot(p[0] - cx, p[1] - cy) < np.hypot(truth.x_m[j] - cx, truth.y_m[j] - cy)
+
+
+@pytest.mark.parametrize("effects", [(), ("imu_engine_vibration", "channel_delay:channel=wheel_rear_radps,s=0.013",
+                                          "channel_delay:channel=az_mps2,s=0.2", "gyro_bias:axis=y,radps=0.02")])
+def test_streaming_in_chunks_equals_the_batch_run(effects):
+    """A live logger fed chunk by chunk gives bit-identical samples to the batch run (pulse edges,
+    GPS fixes and arrivals, filters, noise streams and delays all carry across chunk boundaries)."""
+    truth = straight(lambda t: np.maximum(38.0 - 9.0 * t, 0.0), duration_s=5.0, gear=3)
+    truth = truth.slice(0, truth.n - 1)                    # even length
+    s = suite(9, effects)
+    batch = s.measure(truth)
+    rng = np.random.default_rng(0)
+    live = s.stream()
+    parts, i = [], 0
+    while i < truth.n:
+        n = 2 * int(rng.integers(1, 200))                  # 1.25 ms .. 250 ms chunks
+        parts.append(live.push(truth.slice(i, min(i + n, truth.n))))
+        i += n
+    for k in batch:
+        np.testing.assert_array_equal(np.concatenate([p[k] for p in parts]), batch[k], err_msg=k)
+    assert batch["wheel_front_radps"][-1] == 0.0 and batch["wheel_front_radps"].max() > 100   # stopped at 4.2 s

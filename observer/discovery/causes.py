@@ -549,6 +549,7 @@ class ImuEngineVibration(Cause):
         primary = max(found, key=lambda c: max(v[2] for v in found[c].values()))
         orders = sorted({o for v in found.values() for o in v})
         params = _vibration_parameters(found, tracks)
+        params.update(_bracket_lf_error(ctx, params))
         parts = []
         plots = {}
         for lc in ctx.logs:
@@ -650,6 +651,68 @@ def fit_bracket_model(rpm05, a05, rpm1, a1, rpm_ref: float = VIBRATION_RPM_REF) 
                "bracket_zeta": float(zeta), "rms_log_error": rms_best}
     out["order1_ratio"] = float(np.exp(lw1)) if len(r1) >= 3 else 0.0
     return out
+
+
+def _line_level(rpm: np.ndarray, p: dict) -> np.ndarray:
+    """Normalised 0.5-order line amplitude (1 at rpm_ref) from the fitted bracket model."""
+    r = np.maximum(np.asarray(rpm, float), 1.0)
+    rr = p["rpm_ref"]
+    lvl = (r / rr) ** p.get("rpm_exponent", 2.0)
+    if "bracket_hz" in p:
+        lvl = lvl * _transmissibility(0.5 * r / 60, p["bracket_hz"], p["bracket_zeta"]) / \
+            _transmissibility(0.5 * rr / 60, p["bracket_hz"], p["bracket_zeta"])
+    return lvl
+
+
+def _first_order_lag(x: np.ndarray, tau_s: float, fs: float) -> np.ndarray:
+    from scipy.signal import lfilter
+    k = 1.0 - np.exp(-1.0 / (fs * tau_s))
+    return lfilter([k], [1.0, -(1.0 - k)], x, zi=[(1.0 - k) * x[0]])[0]
+
+
+def _bracket_lf_error(ctx: Context, p: dict) -> dict:
+    """The low-frequency error that notches do not remove (4.6, Fig. 4.17: z reads low, y high at high
+    rpm): regress the low-passed accelerometer against its kinematic surrogate (4.6: a_c = v omega,
+    a_r = sqrt(g^2 + a_c^2); a'_z = sqrt(a_r^2 - a_y^2) with a_y ~ 0 for the balanced bike) on
+    lag_tau(level^2), level the fitted line amplitude (1 at rpm_ref); tau by golden section.
+    Returns lf_z_mps2, lf_y_mps2 (the offsets at rpm_ref) and lf_tau_s, or {} without the inputs."""
+    if "amp_mps2" not in p:
+        return {}
+    g = ctx.settings.nominal.gravity_mps2
+    rows = []
+    for lc in ctx.logs:
+        lg = lc.log
+        if not lg.has("rpm", "az_mps2", "ay_mps2", "wy_radps", "wz_radps", "wheel_front_radps"):
+            continue
+        fs = lc.fs_hz
+        v = lowpass(wheel_speed_mps(lg, ctx.settings, "front"), 2.0, fs)
+        yaw = np.hypot(lowpass(lg["wy_radps"], 2.0, fs), lowpass(lg["wz_radps"], 2.0, fs))
+        az_ref = np.sqrt(g * g + (v * yaw) ** 2)
+        roll_proxy = np.arctan(v * lowpass(lg["wz_radps"], 2.0, fs) / g)
+        level2 = _line_level(lowpass(lg["rpm"], 5.0, fs), p) ** 2
+        m = lc.train & (v > 8.0)
+        rows.append((fs, m, lowpass(lg["az_mps2"], 2.0, fs) - az_ref, lowpass(lg["ay_mps2"], 2.0, fs), roll_proxy, level2))
+    if not rows:
+        return {}
+
+    def fit(tau):
+        ez, ey, X = [], [], []
+        for fs, m, rz, ry, roll, l2 in rows:
+            z = _first_order_lag(l2, tau, fs)
+            thin = slice(None, None, max(1, int(fs / 50)))
+            X.append(np.column_stack([np.ones(m.sum()), roll[m], z[m]])[thin])
+            ez.append(rz[m][thin])
+            ey.append(ry[m][thin])
+        X, ez, ey = np.vstack(X), np.concatenate(ez), np.concatenate(ey)
+        bz, rz_, *_ = np.linalg.lstsq(X, ez, rcond=None)
+        by, ry_, *_ = np.linalg.lstsq(X, ey, rcond=None)
+        sse = float(np.sum((ez - X @ bz) ** 2) + np.sum((ey - X @ by) ** 2))
+        return sse, bz[2], by[2]
+
+    res = golden_section(lambda lt: fit(float(np.exp(lt)))[0], np.log(0.05), np.log(5.0), tol=0.01, passes=40)
+    tau = float(np.exp(res.x))
+    _, bz, by = fit(tau)
+    return {"lf_z_mps2": float(bz), "lf_y_mps2": float(by), "lf_tau_s": tau}
 
 
 def _vibration_parameters(found: dict, tracks: dict) -> dict:

@@ -27,6 +27,7 @@ from observer.discovery.innovations import (attach_estimate_files, attach_innova
                                            physical_candidates)
 from observer.discovery.logdata import LogData, load_log
 from observer.discovery.settings import Settings, load_settings
+from observer.discovery.residuals import ljung_box
 from observer.discovery.significance import GainTest, block_bootstrap_gain, fit_percent
 from observer.discovery.unexplained import unexplained_signatures
 
@@ -47,8 +48,22 @@ class Finding:
                      "after": float(g.after), "heldout": True, "unit": c.unit,
                      "relative": float(g.relative_gain), "p_value": float(g.p_value),
                      "blocks": int(g.n_blocks),
-                     "fit_percent_before": _fit_pct(c, after=False), "fit_percent_after": _fit_pct(c, after=True)},
+                     "fit_percent_before": _fit_pct(c, after=False), "fit_percent_after": _fit_pct(c, after=True),
+                     "whiteness": _whiteness(c)},
         }
+
+
+def _whiteness(c: Candidate, rate_hz: float = 20.0, fs_hz: float = 800.0) -> dict | None:
+    """Ljung-Box Q (20 lags) of the held-out error before and after, thinned to ~rate_hz, under the
+    innovation null "zero mean and white" (moments about zero, so a bias counts). The samples of
+    successive held-out segments are concatenated; a handful of joins do not matter at this length."""
+    thin = max(1, int(round(fs_hz / rate_hz)))
+    if len(c.e_before[::thin]) <= 40:
+        return None
+    b = ljung_box(c.e_before, 20, decimate=thin, demean=False)
+    a = ljung_box(c.e_after, 20, decimate=thin, demean=False)
+    return {"ljung_box_q_before": round(b.q, 2), "p_before": b.p_value,
+            "ljung_box_q_after": round(a.q, 2), "p_after": a.p_value, "rate_hz": fs_hz / thin}
 
 
 def _fit_pct(c: Candidate, after: bool) -> float | None:

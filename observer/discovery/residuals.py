@@ -30,10 +30,12 @@ from scipy import stats
 
 
 # ----------------------------------------------------------------------------- autocorrelation / whiteness
-def autocorrelation(x: np.ndarray, max_lag: int) -> np.ndarray:
-    """Biased sample autocorrelation r_0..r_max_lag (r_0 = 1), FFT with zero padding (no wrap-around)."""
+def autocorrelation(x: np.ndarray, max_lag: int, demean: bool = True) -> np.ndarray:
+    """Biased sample autocorrelation r_0..r_max_lag (r_0 = 1), FFT with zero padding (no wrap-around).
+    demean=False takes moments about zero (the null of an innovation: zero-mean and white)."""
     x = np.asarray(x, float)
-    x = x - x.mean()
+    if demean:
+        x = x - x.mean()
     n = len(x)
     if n < 2:
         raise ValueError("autocorrelation needs at least 2 samples")
@@ -57,13 +59,15 @@ class LjungBox:
         return self.p_value >= alpha
 
 
-def ljung_box(x: np.ndarray, lags: int = 20, fitted_params: int = 0, decimate: int = 1) -> LjungBox:
-    """Ljung-Box Q over lags 1..lags of x[::decimate]; dof = lags - fitted_params (module docstring)."""
+def ljung_box(x: np.ndarray, lags: int = 20, fitted_params: int = 0, decimate: int = 1,
+              demean: bool = True) -> LjungBox:
+    """Ljung-Box Q over lags 1..lags of x[::decimate]; dof = lags - fitted_params (module docstring).
+    demean=False tests "zero-mean and white" (a bias then shows as correlation at every lag)."""
     x = np.asarray(x, float)[:: max(1, int(decimate))]
     n = len(x)
     if n <= lags + 1:
         raise ValueError(f"ljung_box: {n} samples is too few for {lags} lags")
-    r = autocorrelation(x, lags)[1:]
+    r = autocorrelation(x, lags, demean=demean)[1:]
     k = np.arange(1, lags + 1)
     q = float(n * (n + 2) * np.sum(r**2 / (n - k)))
     dof = max(1, lags - int(fitted_params))

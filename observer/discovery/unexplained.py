@@ -18,7 +18,7 @@ import numpy as np
 from observer.discovery.causes import IMU_CHANNELS, Candidate
 from observer.discovery.context import Context
 from observer.discovery.orders import Demodulator, max_valid_rpm, track_order
-from observer.discovery.residuals import lap_distance_average, ljung_box, residual_spectrum
+from observer.discovery.residuals import lap_distance_average, ljung_box, nis_check, residual_spectrum
 from observer.discovery.signals import highpass, longitudinal_consistency
 
 TRACKED_ORDERS = (0.5, 1.0, 1.5, 2.0)
@@ -78,6 +78,14 @@ def unexplained_signatures(ctx: Context, findings: list[Candidate], max_items: i
                                                 f"{prof.split_half_corr:.2f}, {amp:.2f} m/s^2 rms): a track "
                                                 "feature such as a grade (g sin(grade))")})
         inn = lc.innovations
+        if inn is not None and inn.nis is not None and inn.nis_dof > 0:
+            nc = nis_check(inn.nis, inn.nis_dof, decimate=max(1, int(round(fs / 20.0))))
+            if not nc.consistent:
+                lo, hi = nc.mean_bounds
+                out.append({"channel": "nis", "domain": "nis", "value": nc.mean_nis, "unit": "-",
+                            "strength": float(nc.mean_nis / hi if nc.mean_nis > hi else lo / max(nc.mean_nis, 1e-9)),
+                            "description": f"mean NIS {nc.mean_nis:.2f} outside its chi-square bounds "
+                                           f"[{lo:.2f}, {hi:.2f}] ({inn.nis_dof} dof)"})
         if inn is not None:
             thin = max(1, int(round(fs / 40.0)))
             for ch, nu in inn.nu.items():

@@ -250,3 +250,25 @@ def test_nominal_gps_latency_is_clean():
     log, _ = make_lap_log(5.0, seed=53)
     add_gps_latency(log, 0.10)
     assert run(log)["verdict"] == "clean"
+
+
+def test_two_logs_pool_their_laps_and_whiteness_is_reported():
+    a, _ = make_lap_log(3.2, seed=61, gyro_bias=(0, 0.01, 0))
+    b, _ = make_lap_log(3.2, seed=62, gyro_bias=(0, 0.01, 0))
+    d = diagnose_logs([a, b], use_observer=False).as_dict()
+    f = top(d)
+    assert f["cause"] == "gyro_bias" and f["parameters"]["axis"] == "y"
+    assert len(d["laps"]) == 2 and all(lp["heldout"] for lp in d["laps"])
+    w = f["gain"]["whiteness"]
+    assert w["ljung_box_q_after"] < w["ljung_box_q_before"]
+
+
+def test_log_without_gps_uses_distance_laps():
+    log, _ = make_lap_log(5.0, seed=63, rear_scale=0.985)
+    for c in ("gps_lat_deg", "gps_lon_deg"):
+        log.columns[c] = np.full(log.n, log.columns[c][0])      # no fix all session
+    log.columns["gps_speed_mps"] = np.zeros(log.n)
+    d = run(log)
+    assert d["laps"][0]["unit"] == "laps"
+    f = top(d)
+    assert f["cause"] == "wheel_radius_error"

@@ -34,7 +34,8 @@ def register(sub) -> None:
     p.add_argument("--effect", action="append", default=[], metavar="NAME[:key=value,...]")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", metavar="PATH.csv")
-    p.add_argument("--live", action="store_true", help="run paced in real time and send logger frames on CAN")
+    p.add_argument("--live", action="store_true",
+                   help="run paced in real time as the logger's firmware, sending its frames on CAN")
     p.add_argument("--interface", default="virtual")
     p.add_argument("--channel", default="vcan0")
     p.set_defaults(func=run)
@@ -98,8 +99,8 @@ def run(args) -> int:
     if args.laps < 1:
         print("motobs simulate: --laps must be >= 1", file=sys.stderr)
         return 2
-    if not args.out:
-        print("motobs simulate: --out PATH.csv is required", file=sys.stderr)
+    if not args.out and not args.live:
+        print("motobs simulate: --out PATH.csv is required (or --live)", file=sys.stderr)
         return 2
     make_plant = _plant_factory()
     if make_plant is None:
@@ -107,9 +108,6 @@ def run(args) -> int:
               "force modules, issues 4-5) is not available yet, so no data can be simulated. Track, rider, "
               f"sensor models and effects are ready ({track.summary()}; effects: "
               f"{', '.join(e.to_string() for e in effects) or 'none'}).", file=sys.stderr)
-        return EXIT_PLANT_UNAVAILABLE
-    if args.live:
-        print("motobs simulate: --live is not implemented yet (needs the plant paced in real time)", file=sys.stderr)
         return EXIT_PLANT_UNAVAILABLE
     from firmware_sim.effects import plant_modifications
     from firmware_sim.rider import Rider
@@ -119,8 +117,34 @@ def run(args) -> int:
     rider = (Rider(ridden, seed=args.seed, n_laps=args.laps) if args.scenario == "lap"
              else ScenarioRider(args.scenario))
     plant = make_plant(track, plant_modifications(effects, float(track.heading(track.start_finish_s_m))))
+    if args.live:
+        return _run_live(args, plant, rider, track, effects)
     result = run_simulation(plant, rider, track, effects=effects, seed=args.seed, scenario=args.scenario,
                             laps=args.laps if args.scenario == "lap" else None, out_csv=args.out)
     for kind, path in result.paths.items():
         print(f"{kind}: {path}")
+    return 0
+
+
+def _run_live(args, plant, rider, track, effects) -> int:
+    import can
+
+    from firmware_sim.live import run_live
+    from observer.io.csvlog import write_log
+    duration = (rider.plan(0).lap_time_s * args.laps * 1.1 + 2.0) if args.scenario == "lap" else rider.duration
+    bus = can.Bus(interface=args.interface, channel=args.channel)
+    try:
+        stats, measured = run_live(plant, rider, track, bus, effects=effects, seed=args.seed, duration_s=duration,
+                                   collect=bool(args.out))
+    except KeyboardInterrupt:
+        print("motobs simulate: interrupted", file=sys.stderr)
+        return 130
+    finally:
+        bus.shutdown()
+    print(f"live: {stats.ticks_sent} ticks, {stats.frames_sent} frames, {stats.send_errors} send errors, "
+          f"{stats.late_ticks} late ticks (max lag {stats.max_lag_s * 1e3:.2f} ms), {stats.sim_s:.2f} s simulated "
+          f"in {stats.wall_s:.2f} s")
+    if args.out and measured is not None:
+        write_log(args.out, measured)
+        print(f"measured: {args.out}")
     return 0

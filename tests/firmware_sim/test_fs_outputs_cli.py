@@ -80,3 +80,18 @@ def test_cli_list_tracks(capsys):
     assert main(["simulate", "--list-tracks"]) == 0
     out = capsys.readouterr().out
     assert "nutts_like" in out and "planned lap" in out and "apex" in out
+
+
+def test_cli_simulate_wiring_with_a_replay_double(tmp_path, monkeypatch, capsys):
+    """The CLI path once a plant exists, exercised with the replay test double (not a plant)."""
+    import firmware_sim.cli as cli
+    from test_fs_runner import ReplayDouble
+    monkeypatch.setattr(cli, "_plant_factory", lambda: (lambda track, mods: ReplayDouble(10.5)))
+    out = tmp_path / "turn.csv"
+    assert main(["simulate", "--scenario", "steady_turn", "--seed", "5", "--effect", "headwind:mps=2",
+                 "--out", str(out)]) == 0
+    log = read_log(out)
+    assert log.t_s[-1] == pytest.approx(10.0, abs=2e-3)
+    meta = json.loads(out.with_suffix(".meta.json").read_text())
+    assert meta["scenario"] == "steady_turn" and meta["seed"] == 5 and meta["effects"][0]["name"] == "headwind"
+    assert "measured:" in capsys.readouterr().out

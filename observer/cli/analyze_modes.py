@@ -63,9 +63,16 @@ def analyse(bike_path: str, speeds: list[float], roll_deg: float = 0.0, rigid: b
 
     bp = load_bike(bike_path)
     law, law_name = make_law(bp, rigid, tyre_law)
+    from observer.model.linearise import SteadyStateError
+
     out = []
     for v in speeds:
-        res = modes(bp, law, v, math.radians(roll_deg))
+        try:
+            res = modes(bp, law, v, math.radians(roll_deg))
+        except SteadyStateError as exc:
+            out.append({"speed_mps": v, "roll_deg": roll_deg, "error": str(exc), "eigenvalues": [],
+                        "named": {}})
+            continue
         lam = res["eigenvalues"]
         keep = [l for l in lam if max_abs is None or abs(l) < max_abs]
         named = {n: [float(lam[k].real), float(lam[k].imag)] for n, k in res["named"].items()}
@@ -87,7 +94,7 @@ def plot(result: dict, path: str) -> None:
     fig, ax = plt.subplots(figsize=(7, 5))
     names = sorted({n for m in result["modes"] for n in m["named"]})
     for n in names:
-        pts = np.array([m["named"][n] for m in result["modes"] if n in m["named"]])
+        pts = np.array([m["named"][n] for m in result["modes"] if n in m.get("named", {})])
         ax.plot(pts[:, 0], pts[:, 1], "o-", label=n)
     ax.axvline(0, color="k", lw=0.5)
     ax.set_xlabel("Re(lambda), 1/s")
@@ -101,11 +108,15 @@ def plot(result: dict, path: str) -> None:
 def _cmd(args) -> int:
     result = analyse(args.bike, _speeds(args.speeds), args.roll_deg, args.rigid_tyres, args.max_abs,
                      args.tyre_law)
+    failed = [m for m in result["modes"] if "error" in m]
     with open(args.json, "w") as fh:
         json.dump(result, fh, indent=2)
     for m in result["modes"]:
+        if "error" in m:
+            print(f"v = {m['speed_mps']:g} m/s: {m['error']}", file=sys.stderr)
+            continue
         text = ", ".join(f"{n} {re:+.3f}{im:+.3f}i" for n, (re, im) in sorted(m["named"].items()))
         print(f"v = {m['speed_mps']:g} m/s, roll {m['roll_deg']:g} deg: {text}", file=sys.stderr)
     if args.plot:
         plot(result, args.plot)
-    return 0
+    return 1 if failed else 0

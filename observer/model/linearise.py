@@ -43,6 +43,11 @@ from scipy import linalg, optimize
 from observer.model import kane
 
 POS_COORDS = (1, 2, 3, 4, 9, 11)
+STEADY_TOL = 1e-6        # largest |du/dt| accepted as steady (per m/s^2 of g)
+
+
+class SteadyStateError(RuntimeError):
+    """The root finder found no steady state at the requested speed and roll."""
 WOBBLE_STEER_ROLL = 4.0   # wobble: steer amplitude > this x roll amplitude (weave: comparable)
 LAG_DOMINANT = 3.0        # slip-lag states > this x the mechanical amplitude: a relaxation mode
 LAMBDA_FLOOR = 1e-3       # 1/s: neutral modes (speed, heading) keep their speed shape
@@ -143,6 +148,8 @@ def steady_state(model: ReducedModel, speed_mps: float, roll_rad: float = 0.0):
 
     # Initial guess: static tyre deflections from the weight split, free rolling, steady-turn yaw rate.
     x0 = [q_ref[r - 1] for r in free_pos]
+    if 11 in free_pos:       # kinematic steer for the quasi-static turn radius v / yaw rate
+        x0[free_pos.index(11)] = wb * yaw_rate0 / speed_mps / math.cos(roll_rad)
     m = bp.total_mass_kg
     for i, r in enumerate(free_pos):
         if r in (3, 4):
@@ -153,6 +160,10 @@ def steady_state(model: ReducedModel, speed_mps: float, roll_rad: float = 0.0):
                                  x_scale="jac", max_nfev=400)
     q, u, trwy, tst = build(sol.x)
     xr = pack(q, u)
+    resid = float(np.max(np.abs(sol.fun)))
+    if not np.isfinite(resid) or resid > STEADY_TOL * max(1.0, g):
+        raise SteadyStateError(f"{bp.file}: no steady state at {speed_mps:g} m/s, roll "
+                               f"{math.degrees(roll_rad):g} deg (largest residual du/dt {resid:.3g})")
     info = {"residual": float(np.max(np.abs(sol.fun))), "drive_torque_Nm": float(trwy),
             "steer_torque_Nm": float(tst), "steer_rad": float(q[10]), "yaw_rate_radps": float(u[9]),
             "wheelbase_m": wb}

@@ -395,6 +395,18 @@ def imu_kinematics_nb(q, u, udot_, p, mass, inertia, r_aero, r_imu, g):
     return RA.T @ a, RA.T @ (a - grav), RA.T @ w
 
 
+def trail_points(kin, trail_front_m: float, trail_rear_m: float) -> tuple[np.ndarray, np.ndarray]:
+    """Pneumatic trail points U (front) and V (rear) of Table 4.1: the contact points moved back along
+    the wheel heading by the tyre's pneumatic trail (MF 6.2 output t). The model applies the tyre forces
+    at S and T with MF's aligning moment Mz, which already contains the trail, so U and V are outputs."""
+    out = []
+    for side, t in (("front", trail_front_m), ("rear", trail_rear_m)):
+        h = kin[KIN[f"heading_{side}_rad"]]
+        c = np.array([kin[KIN[f"{'S' if side == 'front' else 'T'}_{a}"]] for a in "xyz"])
+        out.append(c - t * np.array([math.cos(h), math.sin(h), 0.0]))
+    return out[0], out[1]
+
+
 def imu_kinematics(q, u, udot_, params, g=None):
     """IMU point on A: (acceleration, specific force (what an accelerometer reads), angular velocity),
     all in A's ISO axes, SI. udot_ from the model (du/dt)."""

@@ -40,9 +40,19 @@ def test_mass_matrix_symmetric_positive_definite(bike, request):
     assert n == 5 * 3 * 3 * 3 * 2 * 2
 
 
-def test_kane_inertia_forces_match_lagrange(moto):
+@pytest.fixture(scope="module")
+def cbr():
+    from pathlib import Path
+
+    from observer.model.params import load_bike
+    return load_bike(Path(__file__).resolve().parents[2] / "configs/bikes/cbr600rr.yaml")
+
+
+@pytest.mark.parametrize("bike", ["moto", "cbr"])
+def test_kane_inertia_forces_match_lagrange(bike, request):
     """For u = dq/dt (holonomic), F*_r(du/dt=0) = -(dK/dt u - 1/2 d(u'Ku)/dq_r): checks the convective
-    terms, the dependent pitch and its second derivatives."""
+    terms, the dependent pitch and its second derivatives (torus crowns; the .tir profile for cbr)."""
+    moto = request.getfixturevalue(bike)
     rng = np.random.default_rng(2)
     for _ in range(3):
         q = moto.q_reference() + np.r_[0.02, 0.05, 0.01, 0.01, 0, 0, 1.0, -2.0, 0.6, 0.4, 0.1] * rng.uniform(-1, 1, 11)

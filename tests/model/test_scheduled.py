@@ -150,3 +150,44 @@ def test_stable_at_800hz_with_bump_rubbers(moto, sched):
     assert diff[:, [0, 2, 3]].max() < 1e-3           # fork, tyres: within 1 mm during the bump transient
     assert diff[80:, [0, 2, 3]].max() < 1e-4         # and within 0.1 mm after 0.1 s (first-order scheme)
     assert coarse[-1, 0] < 0.11                                     # off the top-out rubber
+
+
+@pytest.mark.slow
+def test_cbr600rr_bump_rubber_at_800hz():
+    """The thesis bike with its own force modules (observer/forces: fork bump rubber from 105 mm) and
+    MF 6.2 tyres: a start deep in the fork's bump rubber at 20 m/s, stepped at 800 Hz, follows a 6400 Hz
+    reference within 1 mm (measured 0.7 mm; fastest in-plane pole about -256 1/s)."""
+    from pathlib import Path
+
+    from observer.model.params import load_bike
+    from observer.model.tyre_law import MF62TyreLaw
+
+    bp = load_bike(Path(__file__).resolve().parents[2] / "configs/bikes/cbr600rr.yaml")
+    sm = ScheduledModel(bp)
+    law = MF62TyreLaw(bp)
+
+    def u_in(x):
+        u, q = x[0::2], x[1::2].copy()
+        q[6] = q[7] = q[9] = 0.0
+        ws = kane.evaluate_all(q, u, bp)
+        return law.inputs_and_rates(q, u, ws.kin, law.steady_states(q, u, ws.kin))[0]
+
+    q = bp.q_reference()
+    q[:4] = sm.qn
+    q[0], q[1] = 0.008, bp.q2_ref - 0.06
+    u = np.zeros(11)
+    u[6], u[4], u[5] = 20.0, 20 / 0.293, 20 / 0.311
+    x0 = np.empty(22)
+    x0[0::2], x0[1::2] = u, q
+
+    def run(n):
+        y, out = x0.copy(), []
+        for _ in range(400):
+            for _ in range(n):
+                y = sm.step(y, u_in(y), DT_800HZ / n)
+            out.append(y[1::2][:4].copy())
+        return np.array(out)
+
+    coarse, fine = run(1), run(8)
+    assert np.abs(coarse - fine).max() < 1e-3
+    assert coarse[-1, 0] > 0.05                      # out of the bump rubber, towards the static sag

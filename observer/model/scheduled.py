@@ -44,6 +44,7 @@ W_PAIRS = tuple(_THESIS + [(j, k) for a, j in enumerate(SPEED_IDX) for k in SPEE
                            if (j, k) not in _THESIS])
 N_WFULL = len(W_PAIRS)
 W_NAMES = tuple(f"u{j + 1}u{k + 1}" if j != k else f"u{j + 1}^2" for j, k in W_PAIRS)
+_PAIRS = np.array(W_PAIRS, dtype=np.int64)
 ROLL_GRID_DEG = np.arange(-60.0, 60.01, 5.0)
 STEER_GRID_DEG = np.arange(-10.0, 10.01, 2.5)
 DQ_STEP = np.array([1e-3, 1e-3, 1e-4, 1e-4])     # central-difference steps for q1..q4 (m, rad, m, m)
@@ -65,20 +66,39 @@ def static_pose(params) -> np.ndarray:
     return q[:4].copy()
 
 
-def _gamma(q, params, ws):
-    """Gamma (11 x N_WFULL): F*_r(du/dt = 0) = sum_p Gamma[:, p] w_p (exactly quadratic; polarisation)."""
-    E = np.eye(N_DOF)
-    f = lambda u: kane.evaluate_all(q, u, params, ws).fstar.copy()
-    diag = {j: f(E[j]) for j in SPEED_IDX}
-    G = np.empty((N_DOF, N_WFULL))
-    for p, (j, k) in enumerate(W_PAIRS):
-        G[:, p] = diag[j] if j == k else f(E[j] + E[k]) - diag[j] - diag[k]
+@njit(cache=True)
+def gamma_matrix(q, p, mass, inertia, r_aero, pairs):
+    """Gamma (11 x n_pairs): F*_r(du/dt = 0) = sum_p Gamma[:, p] u_j u_k, (j, k) = pairs[p]; exact,
+    since the convective inertia forces are quadratic in u at fixed q (polarisation identity)."""
+    n = 11
+    K = np.empty((n, n))
+    fs = np.empty(n)
+    Bf = np.empty((n, 21))
+    kin = np.empty(kane.N_KIN)
+    diag = np.zeros((n, n))
+    u = np.zeros(n)
+    for j in range(n):
+        u[:] = 0.0
+        u[j] = 1.0
+        kane.evaluate(q, u, p, mass, inertia, r_aero, 0.0, K, fs, Bf, kin)
+        diag[:, j] = fs
+    G = np.empty((n, pairs.shape[0]))
+    for m in range(pairs.shape[0]):
+        j, k = pairs[m, 0], pairs[m, 1]
+        if j == k:
+            G[:, m] = diag[:, j]
+        else:
+            u[:] = 0.0
+            u[j] = 1.0
+            u[k] = 1.0
+            kane.evaluate(q, u, p, mass, inertia, r_aero, 0.0, K, fs, Bf, kin)
+            G[:, m] = fs - diag[:, j] - diag[:, k]
     return G
 
 
 def _node(q, params, ws):
     """B' = K^-1 Bf (11 x 21), R' = K^-1 Gamma (11 x N_WFULL), [mu, height]."""
-    G = _gamma(q, params, ws)
+    G = gamma_matrix(q, params.p, params.mass, params.inertia, params.r_aero_A, _PAIRS)
     kane.evaluate_all(q, np.zeros(N_DOF), params, ws)
     L = np.linalg.cholesky(ws.K)
     solve = lambda M: np.linalg.solve(L.T, np.linalg.solve(L, M))

@@ -19,6 +19,8 @@ def register(sub) -> None:
     p.add_argument("--json", metavar="OUT.json", help="write the verdict and findings as JSON")
     p.add_argument("--report", metavar="DIR", help="write a Markdown report with PNG plots into DIR")
     p.add_argument("--list-causes", action="store_true", help="print the cause library and exit")
+    p.add_argument("--thesis-tyre-example", action="store_true",
+                   help="run the thesis's 5.4.1 tyre case (initial vs tuned tyres, golden-section refit) and exit")
     p.add_argument("--estimates", nargs="+", metavar="EST.csv",
                    help="observer estimate CSVs (motobs estimate --out), one per log: use their innovations")
     p.add_argument("--no-observer", action="store_true",
@@ -31,6 +33,8 @@ def _cmd(args) -> int:
     if args.list_causes:
         sys.stdout.write(list_causes())
         return 0
+    if args.thesis_tyre_example:
+        return _tyre_example(args)
     if not args.logs:
         print("motobs diagnose: give at least one LOG.csv (or --list-causes)", file=sys.stderr)
         return 2
@@ -62,4 +66,22 @@ def _cmd(args) -> int:
               f"{g['before']:.4g} -> {g['after']:.4g} {g.get('unit', '')}")
     for u in d["unexplained"][:3]:
         print(f"  unexplained: {u['channel']} {u['domain']} {u['value']:.4g} {u['unit']}: {u['description']}")
+    return 0
+
+
+def _tyre_example(args) -> int:
+    import json
+    from observer.discovery.tyre_tuning import thesis_tyre_case
+    r = thesis_tyre_case()
+    print("5.4.1 at steady-turn level: model on the initial tyres (Tables 5.1-5.4), 'measured' bike on the tuned")
+    print(f"  signature: steer error vs roll, F = {r.signature_f:.1f}, p = {r.signature_p:.2g}")
+    print(f"  held-out steer RMSE {r.rmse_before_deg:.3f} -> {r.rmse_after_deg:.3f} deg, fit % {r.fit_before_pct:.1f} -> "
+          f"{r.fit_after_pct:.1f}, confidence {r.gain.confidence:.3f}, p {r.gain.p_value:.3g}")
+    for k, v in r.parameters_after.items():
+        print(f"  {k:<12} {r.parameters_before[k]:>9.4g} -> {v:>9.4g}")
+    if args.json:
+        with open(args.json, "w") as fh:
+            json.dump({"rmse_before_deg": r.rmse_before_deg, "rmse_after_deg": r.rmse_after_deg,
+                       "confidence": r.gain.confidence, "p_value": r.gain.p_value,
+                       "parameters_before": r.parameters_before, "parameters_after": r.parameters_after}, fh, indent=2)
     return 0

@@ -132,6 +132,7 @@ class DaemonStats:
     core_errors: int = 0
     bus_silent_events: int = 0
     overruns: int = 0
+    mcap_errors: int = 0
     latencies_s: list[float] = field(default_factory=list)
     step_s: list[float] = field(default_factory=list)
 
@@ -179,6 +180,7 @@ class Daemon:
         self._last_sample_t: float | None = None
         self._last_msg_ts: float | None = None
         self._last_sample_wall = self._started
+        self._last_status_t = 0.0
         self._max_step_us = 0.0
         self._stopping = False
         self.mcap: McapLogger | None = None
@@ -273,8 +275,16 @@ class Daemon:
         self._last_sample_t = sample.t_s
         self._last_sample_wall = done
         if self.mcap is not None:
-            self._log_sample(sample, est, step)
+            self._mcap_guard(self._log_sample, sample, est, step)
         return sample, est
+
+    def _mcap_guard(self, fn, *args) -> None:
+        """MCAP trouble is counted and logged; it never stops the daemon."""
+        try:
+            fn(*args)
+        except Exception as exc:
+            self.stats.mcap_errors += 1
+            self._rlog("mcap_error", f"MCAP write failed: {exc!r}")
 
     def _send_outputs(self, tick: int, est: dict) -> None:
         for codec, every, names in self._outputs:
@@ -327,15 +337,19 @@ class Daemon:
         self._transmit(codec, bytes(payload))
         self.stats.status_sent += 1
         if self.mcap is not None:
+            # sample time base, advanced by wall time since the last sample; never before an
+            # earlier status (now may predate the last sample's completion by a few us)
             base = self._last_sample_t if self._last_sample_t is not None else 0.0
-            t = base + (now - self._last_sample_wall)
+            t = max(self._last_status_t, base + max(0.0, now - self._last_sample_wall))
+            self._last_status_t = t
             faults = sum(d[n] << i for i, n in enumerate(FAULT_SIGNALS))
             rec = {"t_s": t, "alive_counter": d["obs_alive_counter"], "state": d["obs_state"], "faults": faults}
             rec.update({n: d[n] for n in FAULT_SIGNALS})
             rec.update({k: v for k, v in self.assembler.counters.as_dict().items() if isinstance(v, int)})
             rec["frames_out"] = self.stats.frames_out
             rec["core_errors"] = self.stats.core_errors
-            self.mcap.log(TOPIC_STATUS, t, rec)
+            rec["mcap_errors"] = self.stats.mcap_errors
+            self._mcap_guard(self.mcap.log, TOPIC_STATUS, t, rec)
         self._alive = (self._alive + 1) & 0xF
         self._fault_latch = 0
         self._max_step_us = 0.0
@@ -407,7 +421,11 @@ class Daemon:
             self._handle_sample(s, time.perf_counter())
         self._send_status(time.perf_counter())
         if self.mcap is not None:
-            self.mcap.close()
+            try:
+                self.mcap.close()
+            except Exception as exc:  # still a clean exit: completed chunks are on disk
+                self.stats.mcap_errors += 1
+                log.error("closing MCAP %s failed: %r", self.mcap.path, exc)
 
     def summary(self) -> dict:
         c = self.assembler.counters
@@ -417,6 +435,7 @@ class Daemon:
              "late_frames": c.late_frames, "lost_ticks": c.lost_ticks, "flagged_samples": c.flagged_samples,
              "core_errors": self.stats.core_errors, "bus_silent_events": self.stats.bus_silent_events,
              "overruns": self.stats.overruns, "send_errors": self.stats.send_errors,
+             "mcap_errors": self.stats.mcap_errors,
              "latency_p50_ms": self.stats.latency_percentile_ms(50),
              "latency_p99_ms": self.stats.latency_percentile_ms(99)}
         if self.mcap is not None:

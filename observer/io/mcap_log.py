@@ -85,6 +85,8 @@ class McapLogger:
         if self.closed:
             return
         ns = int(round(t_s * 1e9))
+        if not 0 <= ns < 1 << 64:  # check first: a failed add_message would leave a corrupt chunk
+            raise ValueError(f"{self.path}: {topic}: log time {t_s!r} s is outside the MCAP range (>= 0)")
         data = to_json(payload)
         seq = self._seq[topic]
         self._seq[topic] = seq + 1

@@ -139,3 +139,39 @@ def test_json_non_finite_become_null_only_in_values():
     from observer.io.mcap_log import to_json
     payload = {"a": float("nan"), "b": [float("inf"), -float("inf"), 1.5], "NaN_key": 2, "s": "NaN,"}
     assert json.loads(to_json(payload)) == {"a": None, "b": [None, None, 1.5], "NaN_key": 2, "s": "NaN,"}
+
+
+def test_status_log_time_never_negative_with_a_log_starting_at_zero(tmp_path):
+    """Regression (seen in the vcan VM): the first sample at t = 0 completed after the loop's `now`
+    made the status log time slightly negative, which corrupted the MCAP chunk and stopped the daemon."""
+    from observer.io.daemon import Daemon
+    from observer.io.layout import logger_layout
+    from observer.io.replay import encode_log, iter_messages
+    from observer.io.csvlog import read_log
+    csv = tmp_path / "zero.csv"
+    write_log(csv, synthetic_log(0.2, seed=3, t0=0.0))
+    mcap = tmp_path / "zero.mcap"
+    d = Daemon(send=lambda m: None, mcap_path=mcap)
+    t_loop = time.perf_counter()                     # captured before the frames are processed
+    for m in iter_messages(encode_log(read_log(csv), logger_layout())):
+        d.process_message(m, t_loop)
+        d.poll(t_loop)                               # status due at a `now` before the sample finished
+    d.close()
+    assert d.stats.mcap_errors == 0 and d.stats.samples == 160
+    with open(mcap, "rb") as fh:
+        s = make_reader(fh).get_summary()
+    assert s.statistics.message_count == 3 * 160 + d.stats.status_sent
+    times = [lt for topic, lt, _ in read_messages(mcap, ["/observer/status"])]
+    assert min(times) >= 0 and times == sorted(times)
+
+
+def test_mcap_logger_rejects_negative_time_without_corrupting(tmp_path):
+    from observer.io.mcap_log import McapLogger, json_schema
+    p = tmp_path / "neg.mcap"
+    with McapLogger(p) as m:
+        m.add_topic("/x", json_schema("X", ("a",)))
+        m.log("/x", 1.0, {"a": 1.0})
+        with pytest.raises(ValueError, match="outside the MCAP range"):
+            m.log("/x", -1e-6, {"a": 2.0})
+        m.log("/x", 2.0, {"a": 3.0})
+    assert [p_["a"] for _, _, p_ in read_messages(p)] == [1.0, 3.0]

@@ -46,11 +46,13 @@ POS_COORDS = (1, 2, 3, 4, 9, 11)
 STEADY_TOL = 1e-6        # largest |du/dt| accepted as steady (per m/s^2 of g)
 
 
-class SteadyStateError(RuntimeError):
-    """The root finder found no steady state at the requested speed and roll."""
 WOBBLE_STEER_ROLL = 4.0   # wobble: steer amplitude > this x roll amplitude (weave: comparable)
 LAG_DOMINANT = 3.0        # slip-lag states > this x the mechanical amplitude: a relaxation mode
 LAMBDA_FLOOR = 1e-3       # 1/s: neutral modes (speed, heading) keep their speed shape
+
+
+class SteadyStateError(RuntimeError):
+    """The root finder found no steady state at the requested speed and roll."""
 
 
 class ReducedModel:
@@ -183,25 +185,8 @@ def jacobian(model: ReducedModel, xr0, extra_in, rel_step=1e-6):
     return A
 
 
-def _slip_rows(model, xr0, h=1e-7):
-    """Linearised lateral slip velocities of the wheel material points at the front and rear contacts
-    with respect to the reduced state, shape (2, nx) (central differences of the kinematic outputs)."""
-    rows = np.zeros((2, model.nx))
-    idx = [kane.KIN["slip_vel_front_y"], kane.KIN["slip_vel_rear_y"]]
-    for j in range(model.nx):
-        kp, km = [], []
-        for sign, store in ((1, kp), (-1, km)):
-            x = xr0.copy()
-            x[j] += sign * h * max(1.0, abs(xr0[j]))
-            q, u, _ = model.unpack(x)
-            store.append(kane.evaluate_all(q, u, model.params).kin[idx].copy())
-        rows[:, j] = (kp[0] - km[0]) / (2 * h * max(1.0, abs(xr0[j])))
-    return rows
-
-
-def _shape_groups(model, vec, lam, params, slip_rows=None):
-    """Displacement-equivalent amplitudes per group (module docstring); with slip_rows (_slip_rows) also
-    the lateral slip of the wheel material points at the contacts over |lambda| and the wheelbase."""
+def _shape_groups(model, vec, lam, params):
+    """Displacement-equivalent amplitudes per group (module docstring)."""
     wb = float(np.linalg.norm(params.points_ref["G"] - params.points_ref["D"]))
     L = params.swingarm_length_m
     d = {}
@@ -216,9 +201,6 @@ def _shape_groups(model, vec, lam, params, slip_rows=None):
         "stroke": a(1, 1 / wb) + a(2, L / wb), "tyre": a(3, 1 / wb) + a(4, 1 / wb),
         "spin": a(5, params.front.radius_m / wb) + a(6, params.rear.radius_m / wb) + a(7, 1 / wb),
     }
-    if slip_rows is not None:
-        sv = slip_rows @ vec
-        g["slip"] = (abs(sv[0]) + abs(sv[1])) / (max(abs(lam), LAMBDA_FLOOR) * wb)
     return g, d
 
 

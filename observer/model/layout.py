@@ -54,7 +54,10 @@ Input vector u_in, 21 entries (Table 4.9). Meaning at the boundary:
     20 g      acceleration due to gravity, m/s^2 (an input so that the A/B form stays linear in it)
 
 Non-linear inertial products kept in the Hammerstein form (eqs. 4.34-4.37):
-w = [u9^2, u9 u10, u9 u11, u10 u11].
+w = [u9^2, u9 u10, u9 u11, u10 u11]. (Refinement, issue 4: the scheduled form in
+observer/model/scheduled.py keeps all 45 products of u1..u6, u9, u10, u11 with these four first
+(W_PAIRS), because in this model the wheel gyroscopic couples are inertial terms, not inputs, and the
+products u5 u9, u5 u10, u5 u11, u6 u9 dominate; N_W stays the size of the thesis's core set.)
 """
 from __future__ import annotations
 

@@ -29,6 +29,7 @@ from observer.discovery.logdata import LogData, load_log
 from observer.discovery.settings import Settings, load_settings
 from observer.discovery.residuals import ljung_box
 from observer.discovery.significance import GainTest, block_bootstrap_gain, fit_percent
+from observer.discovery.summaries import residual_summaries
 from observer.discovery.unexplained import unexplained_signatures
 
 
@@ -97,6 +98,7 @@ class Diagnosis:
     unexplained: list[dict]
     context: Context
     notes: list[str] = field(default_factory=list)
+    residuals: list[dict] = field(default_factory=list)
 
     @property
     def verdict(self) -> str:
@@ -115,6 +117,7 @@ class Diagnosis:
                       "heldout": sorted({int(v) for v in np.unique(lc.lap_id[lc.held])})}
                      for lc in self.context.logs],
             "notes": self.notes,
+            "residuals": _jsonable(self.residuals),
         }
 
 
@@ -184,7 +187,7 @@ def diagnose_logs(logs: list[LogData], settings: Settings | None = None, *, use_
             rejected.append((f.candidate, f.gain, f"lost to {best[key].candidate.cause} in group {key}"))
     findings = sorted(best.values(), key=lambda f: (-f.gain.confidence, -f.gain.relative_gain))
     unexplained = unexplained_signatures(ctx, [f.candidate for f in findings])
-    return Diagnosis(findings, rejected, unexplained, ctx, notes)
+    return Diagnosis(findings, rejected, unexplained, ctx, notes, residual_summaries(ctx))
 
 
 def _identity(c: Candidate) -> str:

@@ -191,6 +191,22 @@ def write_markdown(diag: Diagnosis, out_dir: str | Path) -> Path:
             lines.append(f"| {u['channel']} | {u['domain']} | {_fmt(u['value'])} {u['unit']} | "
                          f"{_fmt(u['strength'])} | {u['description']} |")
         lines.append("")
+    if d.get("residuals"):
+        lines += ["## Residual statistics", "",
+                  "Whiteness at twice each residual's bandwidth (Ljung-Box, 20 lags); bins: one-way ANOVA p against the binning variable; "
+                  "lap repeat: correlation of even-lap and odd-lap averages against lap position; cross: peak "
+                  "normalised cross-correlation (lag) with the input, bound in brackets.", "",
+                  "| log | residual | rms | bias | drift z | LB p | bins p (roll / ay / speed) | lap repeat | strongest cross |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for r in d["residuals"]:
+            bins = " / ".join(f"{r['bins'][k]['p']:.2g}" for k in ("roll_proxy_rad", "ay_mps2", "speed_mps") if k in r["bins"])
+            cross = max(r["cross"].items(), key=lambda kv: abs(kv[1]["rho"]), default=None)
+            cx = f"{cross[0]} {cross[1]['rho']:+.2f} at {1e3 * cross[1]['lag_s']:.0f} ms ({cross[1]['bound']:.2f})" if cross else ""
+            rep = r.get("lap_split_half_corr")
+            lines.append(f"| {Path(r['log']).name} | {r['channel']} | {_fmt(r['rms'])} | {_fmt(r['bias'])} | "
+                         f"{r['drift_z']:.1f} | {r['ljung_box_p']:.2g} | {bins} | "
+                         f"{'' if rep is None or rep != rep else f'{rep:.2f}'} | {cx} |")
+        lines.append("")
     if d["rejected"]:
         lines += ["## Candidates considered and rejected", ""]
         for r in d["rejected"]:

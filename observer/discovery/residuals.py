@@ -302,12 +302,14 @@ def lap_distance_average(x: np.ndarray, frac: np.ndarray, lap_id: np.ndarray, nb
         s = np.bincount(b, weights=x[m], minlength=nbins)
         with np.errstate(invalid="ignore", divide="ignore"):
             per[j] = np.where(cnt > 0, s / np.maximum(cnt, 1), np.nan)
-    with np.errstate(invalid="ignore"):
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)   # bins no lap visited: NaN, by design
         mean = np.nanmean(per, axis=0) if len(ids) else np.full(nbins, np.nan)
+        a = np.nanmean(per[0::2], axis=0) if len(ids) >= 2 else mean
+        b = np.nanmean(per[1::2], axis=0) if len(ids) >= 2 else mean
     corr = float("nan")
     if len(ids) >= 2:
-        a = np.nanmean(per[0::2], axis=0)
-        b = np.nanmean(per[1::2], axis=0)
         good = np.isfinite(a) & np.isfinite(b)
         if good.sum() > 3 and np.std(a[good]) > 0 and np.std(b[good]) > 0:
             corr = float(np.corrcoef(a[good], b[good])[0, 1])
@@ -377,10 +379,12 @@ def summarise(channel: str, e: np.ndarray, t_s: np.ndarray, fs_hz: float, *,
     ``others``: inputs and other channels to cross-correlate with; whiteness tested at ~whiteness_hz."""
     dec = max(1, int(round(fs_hz / (2 * whiteness_hz))))
     ok = np.isfinite(e)
-    e0 = np.where(ok, e, 0.0)
+    e0 = np.where(ok, e - np.mean(e[ok]), 0.0)    # zero-filled for the time-aligned cross-correlations
     trend = robust_trend(t_s[ok], e[ok], decimate=dec)
-    lb = ljung_box(e0, lags=20, decimate=dec)
-    peaks = residual_spectrum(e0, fs_hz).peaks()
+    # whiteness and spectrum on the defined samples only, joined (a residual defined on straights only
+    # has a few joins; zero-filling the gaps instead would itself look coloured)
+    lb = ljung_box(e[ok], lags=20, decimate=dec)
+    peaks = residual_spectrum(e[ok], fs_hz).peaks()
     bins = {k: bin_by(e, v, decimate=dec) for k, v in (by or {}).items()}
     cross = {}
     for k, v in (others or {}).items():
@@ -388,4 +392,4 @@ def summarise(channel: str, e: np.ndarray, t_s: np.ndarray, fs_hz: float, *,
         lag, rho = cc.peak()
         cross[k] = (lag / cc.fs_hz, rho, cc.bound)
     prof = lap_distance_average(e, frac, lap_id) if frac is not None and lap_id is not None else None
-    return ResidualSummary(channel, float(np.sqrt(np.mean(e0[ok] ** 2))), trend, lb, peaks, bins, prof, cross)
+    return ResidualSummary(channel, float(np.sqrt(np.mean(e[ok] ** 2))), trend, lb, peaks, bins, prof, cross)

@@ -41,11 +41,12 @@ def stadium(straight_m=400.0, radius_m=60.0, n=20000):
 
 def make_lap_log(n_laps=5.0, seed=0, start_frac=0.0, gps_noise_m=0.3, v_straight=40.0, v_corner=22.0,
                  front_scale=1.0, rear_scale=1.0, gyro_bias=(0.0, 0.0, 0.0), delays_s=None,
-                 vib=None, steer_offset_mm=0.0, lap_jitter=0.01):
+                 vib=None, steer_offset_mm=0.0, lap_jitter=0.01, gps_latency_s=0.10):
     """A log of n_laps around the stadium (see module docstring). Effects:
     front_scale/rear_scale: effective rolling radius = nominal * scale (wheel reads v / (R scale));
     gyro_bias: added to wx, wy, wz; delays_s: {channel: delay}; vib: {channel: (a05, a1)} amplitudes at
-    10,000 rpm of orders 0.5 and 1, scaling with (rpm/10000)^2; steer_offset_mm added to steer_stroke_mm."""
+    10,000 rpm of orders 0.5 and 1, scaling with (rpm/10000)^2; steer_offset_mm added to steer_stroke_mm;
+    GPS fixes arrive gps_latency_s after their epoch (the logger's nominal 0.10 s, configs/sensors.yaml)."""
     rng = np.random.default_rng(seed)
     s_path, xp, yp, kp, per = stadium()
     # speed profile against distance: fast on straights, slow in corners, smooth transitions
@@ -113,9 +114,12 @@ def make_lap_log(n_laps=5.0, seed=0, start_frac=0.0, gps_noise_m=0.3, v_straight
             cols[ch] = cols[ch] + gain * (a05 * np.cos(0.5 * th + 0.3) + a1 * np.cos(th + 1.1))
     for ch, d in (delays_s or {}).items():
         cols[ch] = np.interp(t - d, t, cols[ch])
+    log = LogData(cols, source=f"synthetic(seed={seed})")
+    if gps_latency_s:
+        add_gps_latency(log, gps_latency_s)
     truth = {"s_m": sd, "lap_length_m": per, "t_cross": _crossings(t, sd, per, start_frac), "v": v,
              "yaw_rate": yaw_rate}
-    return LogData(cols, source=f"synthetic(seed={seed})"), truth
+    return log, truth
 
 
 def pulse_timed(t, w_radps, pulses_per_rev):

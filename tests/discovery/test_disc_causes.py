@@ -237,18 +237,14 @@ def test_clean_logs_are_clean_on_19_of_20_seeds():
 
 def test_gps_speed_delay_beyond_the_nominal_latency():
     # the simulator's default channel_delay: gps_speed_mps, 10 ms on top of the 0.10 s GPS latency
-    from .synth import add_gps_latency
-    log, _ = make_lap_log(5.0, seed=52)
-    add_gps_latency(log, 0.10 + 0.010)
+    log, _ = make_lap_log(5.0, seed=52, gps_latency_s=0.10 + 0.010)
     f = top(run(log))
     assert f["cause"] == "channel_delay" and f["parameters"]["channel"] == "gps_speed_mps"
     assert f["parameters"]["s"] == pytest.approx(0.010, rel=0.25)
 
 
 def test_nominal_gps_latency_is_clean():
-    from .synth import add_gps_latency
-    log, _ = make_lap_log(5.0, seed=53)
-    add_gps_latency(log, 0.10)
+    log, _ = make_lap_log(5.0, seed=53, gps_latency_s=0.10)
     assert run(log)["verdict"] == "clean"
 
 

@@ -22,7 +22,8 @@ def test_gps_laps_match_the_true_crossings(lap_log):
     assert laps[0].complete and not laps[-1].complete
     assert len(complete) == 4
     ends = np.array([lp.t_end_s for lp in complete])
-    assert np.allclose(ends, truth["t_cross"][:4], atol=0.1)
+    # every boundary is late by the GPS latency (0.10 s in the synthetic logger), no more
+    assert np.allclose(ends, truth["t_cross"][:4] + 0.10, atol=0.06)
 
 
 def test_gps_laps_with_a_given_line_have_partial_first_and_last(lap_log):

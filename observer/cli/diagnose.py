@@ -79,6 +79,12 @@ def _tyre_example(args) -> int:
           f"{r.fit_after_pct:.1f}, confidence {r.gain.confidence:.3f}, p {r.gain.p_value:.3g}")
     for k, v in r.parameters_after.items():
         print(f"  {k:<12} {r.parameters_before[k]:>9.4g} -> {v:>9.4g}")
+    if args.report:
+        from pathlib import Path
+        from observer.discovery.tyre_tuning import plot_steer_vs_roll
+        Path(args.report).mkdir(parents=True, exist_ok=True)
+        plot_steer_vs_roll(r, Path(args.report) / "steer_vs_roll.png")
+        print(f"  plot: {Path(args.report) / 'steer_vs_roll.png'}")
     if args.json:
         with open(args.json, "w") as fh:
             json.dump({"rmse_before_deg": r.rmse_before_deg, "rmse_after_deg": r.rmse_after_deg,

@@ -104,17 +104,18 @@ class TuningResult:
     signature_f: float
     signature_p: float
     steer_error_vs_roll_slope_deg_per_deg: float
+    curves: dict | None = None     # roll, measured, model before/after (held-out laps), for plot_steer_vs_roll
 
 
 def corner_laps(n_laps: int = 8, seed: int = 0):
     """(roll, speed, lap id) of the steady parts of a lap's corners (Nutts-Corner-like: a slow hairpin,
     medium and fast corners both ways), repeated with a rider's lap-to-lap variation."""
     rng = np.random.default_rng(seed)
-    corners = [(-0.75, 16.0), (0.70, 25.0), (0.85, 33.0), (-0.60, 38.0), (0.90, 30.0), (0.45, 42.0), (-0.85, 28.0)]
+    corners = [(-0.75, 16.0), (0.70, 25.0), (0.82, 33.0), (-0.60, 38.0), (0.85, 30.0), (0.45, 42.0), (-0.82, 28.0)]
     roll, speed, lap = [], [], []
     for k in range(n_laps):
         for phi, v in corners:
-            ph = phi + np.linspace(-0.15, 0.15, 7) * np.sign(phi) + 0.02 * rng.standard_normal(7)
+            ph = phi + np.linspace(-0.08, 0.08, 7) * np.sign(phi) + 0.02 * rng.standard_normal(7)   # <= 53 deg
             roll.append(ph)
             speed.append(v * (1 + 0.01 * rng.standard_normal(7)))
             lap.append(np.full(7, k))
@@ -146,7 +147,30 @@ def thesis_tyre_case(n_laps: int = 8, seed: int = 0, steer_noise_deg: float = 0.
     e_b = measured[held] - model(initial, held)
     e_a = measured[held] - model(best, held)
     g = block_bootstrap_gain(np.degrees(e_b), np.degrees(e_a), lap[held])
+    curves = {"roll_rad": roll[held], "measured_rad": measured[held], "before_rad": measured[held] - e_b,
+              "after_rad": measured[held] - e_a}
     return TuningResult(initial, best, float(np.degrees(np.sqrt(np.mean(e_b ** 2)))),
                         float(np.degrees(np.sqrt(np.mean(e_a ** 2)))),
                         fit_percent(measured[held], measured[held] - e_b), fit_percent(measured[held], measured[held] - e_a),
-                        g, sig.f_stat, sig.p_value, sig.slope)
+                        g, sig.f_stat, sig.p_value, sig.slope, curves)
+
+
+def plot_steer_vs_roll(res: TuningResult, path) -> None:
+    """Figs. 5.14 and 5.16: steering angle against roll, measured and modelled, before and after."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    c = res.curves
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+    for ax, key, title in ((axes[0], "before_rad", f"initial tyres (Tables 5.1-5.4), RMSE {res.rmse_before_deg:.2f} deg"),
+                           (axes[1], "after_rad", f"after golden-section refit, RMSE {res.rmse_after_deg:.2f} deg")):
+        ax.plot(np.degrees(c["roll_rad"]), np.degrees(c["measured_rad"]), ".", ms=4, label="measured (tuned tyres)")
+        ax.plot(np.degrees(c["roll_rad"]), np.degrees(c[key]), "x", ms=4, label="model")
+        ax.axhline(0, color="k", lw=0.5)
+        ax.set_xlabel("roll, deg (positive: leaning right)")
+        ax.set_title(title, fontsize=9)
+        ax.legend(fontsize=8)
+    axes[0].set_ylabel("steering angle, deg (positive: left)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)

@@ -28,5 +28,11 @@ def test_golden_section_refit_of_table_5_5_gives_a_held_out_gain():
     res = thesis_tyre_case(n_laps=4, seed=0)
     assert res.signature_p < 1e-6                           # the steer error depends on roll (Fig. 5.14)
     assert res.gain.confidence > 0.95
-    assert res.rmse_after_deg < 0.3 * res.rmse_before_deg     # Fig. 5.16
-    assert res.parameters_after["front.PDY1"] == pytest.approx(1.671, rel=0.25)   # thesis: 1.45 -> 1.671
+    assert res.rmse_after_deg < 0.2 * res.rmse_before_deg     # Fig. 5.16
+    assert res.fit_after_pct > 70.0 > res.fit_before_pct
+    # the refitted model steers like the measured bike at full lean (not into the turn, Fig. 5.16); the
+    # parameters themselves are not unique (5.4.1: "many parameter configurations ... similar results")
+    c = res.curves
+    lean = np.abs(c["roll_rad"]) > 0.75
+    assert np.all(np.abs(c["after_rad"][lean] - c["measured_rad"][lean]) < np.radians(0.5))
+    assert res.parameters_after != res.parameters_before

@@ -1,0 +1,281 @@
+"""The full non-linear vehicle as one numba kernel: Kane's equations (observer/model/kane.py) + the force
+modules (observer/forces/assemble.py) + MF 6.2 tyres with first-order slip relaxation
+(observer/tyre/mf62_scalar.py, 5.2.16) + the crank inertia reflected to the rear wheel (4.5.3).
+
+State x (N_X = 26), SI, signs of observer/model/layout.py:
+
+    x[0:11]   q1..q11
+    x[11:22]  u1..u11
+    x[22:26]  lagged slips [kappa'_f, alpha'_f, kappa'_r, alpha'_r] (the tyre's transient states)
+
+Derivative (``vehicle_derivative``), per wheel w (front S, rear T), exactly as the Python reference
+observer/model/tyre_law.MF62TyreLaw:
+
+    Fz_w    = max(0, k_z q_(3|4) + c_z u_(3|4))              vertical tyre
+    Vx_w    = wheel-centre speed along the heading,  |Vx|_m = max(|Vx_w|, V_MIN)
+    kappa_w = (Omega_w r_e - Vx_w) / |Vx|_m,  alpha_w = atan(Vsy_w / |Vx|_m)   (ISO-W, r_e from MF 6.2)
+    (Fx, Fy, Mx, My, Mz, sigma_x, sigma_y, r_e) = tyre_scalar(pvec_w, Fz, kappa'_w, alpha'_w, gamma_w, Vx_w)
+    d(kappa'_w)/dt = (kappa_w - kappa'_w) min(|Vx|_m / sigma_x, RATE_MAX)  (alpha' likewise, sigma_y)
+    u_in    = assemble_u_in(q, u, driver, [Fx, Fy, Fz, Mx, Mz]_(f, r), omega_A)          (Table 4.9)
+    du/dt   = (K + k66 e6 e6^T)^-1 (F*(du/dt=0) + Bf u_in),  dq/dt = u                    (4.10)
+
+My (rolling resistance) is not applied: it is inside the coast-down's mechanical drag (4.5.5).
+r_e does not depend on the slips, so one MF call per wheel gives both the forces and r_e.
+RATE_MAX (env[E_RATE_MAX]) only bites when sigma collapses (a wheel leaving the ground); the
+integrator sets it to 1/dt so the relaxation stays inside RK4's stability region.
+
+Environment vector ``env`` (E_* indices), set by the caller per step:
+
+    E_G          gravity along the road normal, m/s^2 (g cos(grade) + v^2 d2z/ds2: crests unload)
+    E_GRADE_N    gravity component along the road, N (m g sin(grade), uphill +), applied with the drag
+                 at the centre of pressure R (u_in[7]); exact for the translation speeds, the pitching
+                 moment is that of R's height instead of the mass centre's (about 0.1 m higher)
+    E_WIND_X/Y   ground-frame wind velocity, m/s: aero forces at the air speed along the heading
+    E_LEAN       rider lean, m of A's CoM lateral offset per rad of roll (A_y = -k q9, to the inside)
+    E_CAY0       A's nominal CoM y (param cA_y), m
+    E_K66        drivetrain inertia reflected to the rear wheel, kg m^2 (0 with the clutch out)
+    E_MU0        warm start of the frame pitch mu (updated by every evaluation)
+    E_RATE_MAX   cap of the relaxation rates, 1/s
+
+Integrator: classical RK4 on x with the driver and env held over the step (``rk4_step``).
+"""
+from __future__ import annotations
+
+import hashlib
+import math
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from observer.forces.aero import aero_forces
+from observer.forces.assemble import assemble_u_in
+from observer.model.generated.kinematics_gen import PARAM_NAMES, kinematics
+from observer.model.kane import KIN, N_KIN, cholesky_solve, evaluate, solve_mu
+from observer.tyre.mf62_scalar import tyre_scalar
+
+
+def _invalidate_stale_cache() -> None:
+    """numba's disk cache of this file is keyed on this file only, but these kernels compile in the
+    kane, generated-kinematics, MF 6.2 and force-module functions they call: when any of those sources
+    changes, drop this file's cached kernels so that they are recompiled (observer/tyre caveat)."""
+    here = Path(__file__).resolve()
+    root = here.parents[1]
+    deps = [root / "model" / "kane.py", root / "model" / "generated" / "kinematics_gen.py",
+            root / "tyre" / "mf62_scalar.py", *sorted((root / "forces").glob("*.py"))]
+    h = hashlib.sha256()
+    for d in deps:
+        if d.exists():
+            h.update(d.read_bytes())
+    cache = here.parent / "__pycache__"
+    stamp = cache / "kernel.deps.sha256"
+    try:
+        if stamp.exists() and stamp.read_text() == h.hexdigest():
+            return
+        for f in list(cache.glob("kernel.*.nbi")) + list(cache.glob("kernel.*.nbc")):
+            f.unlink(missing_ok=True)
+        cache.mkdir(exist_ok=True)
+        stamp.write_text(h.hexdigest())
+    except OSError:
+        pass
+
+
+_invalidate_stale_cache()
+
+N_X = 26
+X_Q, X_U, X_S = 0, 11, 22
+V_MIN_MPS = 0.5            # as observer/model/tyre_law.py
+SIGMA_MIN_M = 1e-6
+
+E_G, E_GRADE_N, E_WIND_X, E_WIND_Y, E_LEAN, E_CAY0, E_K66, E_MU0, E_RATE_MAX = range(9)
+N_ENV = 9
+
+# aux layout (one evaluation's by-products)
+A_MU = 0
+A_KIN = 1
+A_UIN = A_KIN + N_KIN           # 21
+A_TYRE = A_UIN + 21             # 10: Ffx Ffy Ffz Frx Fry Frz Mfx Mfz Mrx Mrz
+A_SLIP = A_TYRE + 10            # 4: kinematic kappa_f, alpha_f, kappa_r, alpha_r
+A_RE = A_SLIP + 4               # 2: effective rolling radii
+A_SIG = A_RE + 2                # 4: sigma_x_f, sigma_y_f, sigma_x_r, sigma_y_r
+A_DIAG = A_SIG + 4              # 4: engine rpm, engine torque, rear drive torque, chain Tsay
+A_UDOT = A_DIAG + 4             # 11
+A_MY = A_UDOT + 11              # 2: rolling-resistance moments (not applied, reported)
+N_AUX = A_MY + 2
+
+_P_CAY = PARAM_NAMES.index("cA_y")
+_K_CVX = (KIN["centre_vel_front_x"], KIN["centre_vel_rear_x"])
+_K_SVY = (KIN["slip_vel_front_y"], KIN["slip_vel_rear_y"])
+_K_CAM = (KIN["camber_front_rad"], KIN["camber_rear_rad"])
+_K_SPIN = (KIN["spin_front_radps"], KIN["spin_rear_radps"])
+_K_WX = KIN["omega_A_x"]
+_K_CVXF, _K_CVXR = _K_CVX
+_K_SVYF, _K_SVYR = _K_SVY
+_K_CAMF, _K_CAMR = _K_CAM
+_K_SPINF, _K_SPINR = _K_SPIN
+
+# mp tuple layout: (p, mass, inertia, r_aero, pvec_front, pvec_rear, vert[kz_f, cz_f, kz_r, cz_r],
+#                   17 packed force arrays of BikeForces.packed(), env)
+MP_P, MP_MASS, MP_INERTIA, MP_RAERO, MP_PVF, MP_PVR, MP_VERT = range(7)
+MP_FORCES = 7
+MP_ENV = 24
+N_MP = 25
+_AERO = MP_FORCES + 9
+
+
+@njit(cache=True)
+def _wheel(pv, fz, s_k, s_a, gamma, vx, svy, spin, rate_max, ds, aux, w):
+    avx = max(abs(vx), V_MIN_MPS)
+    fx, fy, mx, my, mz, sx, sy, re = tyre_scalar(pv, fz, s_k, s_a, gamma, vx, 0.0)
+    kappa = (spin * re - vx) / avx
+    alpha = math.atan(svy / avx)
+    rx = min(avx / max(sx, SIGMA_MIN_M), rate_max)
+    ry = min(avx / max(sy, SIGMA_MIN_M), rate_max)
+    ds[2 * w] = (kappa - s_k) * rx
+    ds[2 * w + 1] = (alpha - s_a) * ry
+    t = A_TYRE
+    aux[t + 3 * w] = fx
+    aux[t + 3 * w + 1] = fy
+    aux[t + 3 * w + 2] = fz
+    aux[t + 6 + 2 * w] = mx
+    aux[t + 7 + 2 * w] = mz
+    aux[A_SLIP + 2 * w] = kappa
+    aux[A_SLIP + 2 * w + 1] = alpha
+    aux[A_RE + w] = re
+    aux[A_SIG + 2 * w] = sx
+    aux[A_SIG + 2 * w + 1] = sy
+    aux[A_MY + w] = my
+
+
+@njit(cache=True)
+def vehicle_derivative(x, drv, mp, xdot, aux):
+    """dx/dt of the full vehicle into xdot (N_X); by-products into aux (N_AUX, A_* layout).
+    drv: driver vector (observer/forces/assemble.py DRIVER_NAMES); mp: parameter tuple (MP_* layout)."""
+    p = mp[MP_P]
+    env = mp[MP_ENV]
+    q = x[X_Q:X_Q + 11]
+    u = x[X_U:X_U + 11]
+    p[_P_CAY] = env[E_CAY0] - env[E_LEAN] * q[8]          # rider lean: A's CoM to the inside
+    K = np.empty((11, 11))
+    fs = np.empty(11)
+    Bf = np.empty((11, 21))
+    kin = np.empty(N_KIN)
+    mu = evaluate(q, u, p, mp[MP_MASS], mp[MP_INERTIA], mp[MP_RAERO], env[E_MU0], K, fs, Bf, kin)
+    env[E_MU0] = mu
+    aux[A_MU] = mu
+    aux[A_KIN:A_KIN + N_KIN] = kin
+    vert = mp[MP_VERT]
+    ds = np.empty(4)
+    fzf = max(0.0, vert[0] * q[2] + vert[1] * u[2])
+    fzr = max(0.0, vert[2] * q[3] + vert[3] * u[3])
+    rmax = env[E_RATE_MAX]
+    _wheel(mp[MP_PVF], fzf, x[X_S], x[X_S + 1], kin[_K_CAMF], kin[_K_CVXF], kin[_K_SVYF], kin[_K_SPINF],
+           rmax, ds, aux, 0)
+    _wheel(mp[MP_PVR], fzr, x[X_S + 2], x[X_S + 3], kin[_K_CAMR], kin[_K_CVXR], kin[_K_SVYR], kin[_K_SPINR],
+           rmax, ds, aux, 1)
+    tyre = aux[A_TYRE:A_TYRE + 10].copy()
+    omega_A = kin[_K_WX:_K_WX + 3].copy()
+    u_in = np.empty(21)
+    diag = np.empty(4)
+    assemble_u_in(q, u, drv, tyre, omega_A, u_in, diag,
+                  mp[7], mp[8], mp[9], mp[10], mp[11], mp[12], mp[13], mp[14], mp[15], mp[16], mp[17],
+                  mp[18], mp[19], mp[20], mp[21], mp[22], mp[23])
+    # environment: air-relative aero speed, grade along the road, gravity along the road normal
+    wx, wy = env[E_WIND_X], env[E_WIND_Y]
+    if wx != 0.0 or wy != 0.0:
+        c, s = math.cos(q[9]), math.sin(q[9])
+        v_air = (u[6] - wx) * c + (u[7] - wy) * s
+        lift, drag = aero_forces(v_air, mp[_AERO])
+        u_in[6] = lift
+        u_in[7] = drag
+    u_in[7] += env[E_GRADE_N]
+    u_in[20] = env[E_G]
+    K[5, 5] += env[E_K66]
+    udot = cholesky_solve(K, fs + Bf @ u_in)
+    aux[A_UIN:A_UIN + 21] = u_in
+    aux[A_DIAG:A_DIAG + 4] = diag
+    aux[A_UDOT:A_UDOT + 11] = udot
+    xdot[X_Q:X_Q + 11] = u
+    xdot[X_U:X_U + 11] = udot
+    xdot[X_S:X_S + 4] = ds
+
+
+@njit(cache=True)
+def rk4_step(x, drv, mp, dt, k1, have_k1, x_new, k_end, aux_end):
+    """One classical RK4 step of length dt from x (driver and env held), into x_new.
+    k1: dx/dt at x (used when have_k1, e.g. the previous step's end evaluation with the same inputs);
+    on return k_end, aux_end hold dx/dt and the by-products at x_new (the next step's k1)."""
+    n = x.shape[0]
+    aux = np.empty(N_AUX)
+    if not have_k1:
+        vehicle_derivative(x, drv, mp, k1, aux)
+    k2 = np.empty(n)
+    k3 = np.empty(n)
+    k4 = np.empty(n)
+    xs = x + 0.5 * dt * k1
+    vehicle_derivative(xs, drv, mp, k2, aux)
+    xs = x + 0.5 * dt * k2
+    vehicle_derivative(xs, drv, mp, k3, aux)
+    xs = x + dt * k3
+    vehicle_derivative(xs, drv, mp, k4, aux)
+    for i in range(n):
+        x_new[i] = x[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
+    vehicle_derivative(x_new, drv, mp, k_end, aux_end)
+
+
+@njit(cache=True)
+def _cross(a, b):
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+@njit(cache=True)
+def point_kinematics(q, u, udot, p, mu0, r_point, r_pos, g, grade_acc, road_pitch_rate, out):
+    """Truth kinematics of frame A (the IMU's body), into out (15). g: gravity along the road normal
+    (the model's u_in[20]); grade_acc: g sin(grade), gravity along the road (uphill +), which the
+    accelerometer reads forward along the heading; road_pitch_rate: rate of the road's inclination
+    (v d2z/ds2, nose up +), added to A's angular velocity about the horizontal left axis.
+    out[0:3]  specific force of the A point r_point (rel. to the pivot P, A axes), A axes, m/s^2
+    out[3:6]  angular acceleration of A, A axes, rad/s^2
+    out[6:9]  ground-frame position of the A point r_pos (rel. to P, A axes), m
+    out[9:12] yaw, roll, pitch of A for R_NA = Rz(yaw) Rx(roll) Ry(pitch) (ISO pitch: nose down +)
+    out[12:15] angular velocity of A, A axes, rad/s
+    Same kinematics as kane.imu_kinematics_nb (generated closed forms), with the position and attitude."""
+    mu, res = solve_mu(q, p, mu0)
+    muq = -res[1:12] / res[12]
+    y = np.empty(12)
+    y[:11] = q
+    y[11] = mu
+    z = np.empty(12)
+    z[:11] = u
+    z[11] = muq @ u
+    pos = np.empty((9, 3))
+    jac = np.empty((9, 3, 12))
+    acc = np.empty((9, 3))
+    wmat = np.empty((5, 3, 12))
+    alc = np.empty((5, 3))
+    rot = np.empty((4, 3, 3))
+    gy = np.empty(13)
+    kinematics(y, z, p, pos, jac, acc, wmat, alc, rot, gy)
+    zd = np.empty(12)
+    zd[:11] = udot
+    zd[11] = muq @ udot - gy[12] / res[12]
+    aP = jac[0] @ zd + acc[0]
+    w = wmat[0] @ z
+    al = wmat[0] @ zd + alc[0]
+    RA = rot[1]
+    r = RA @ r_point
+    a = aP + _cross(al, r) + _cross(w, _cross(w, r))
+    a[2] += g
+    c, s = math.cos(q[9]), math.sin(q[9])
+    a[0] += grade_acc * c
+    a[1] += grade_acc * s
+    w[0] += road_pitch_rate * s          # -rate x (-sin, cos, 0): nose up about the left axis
+    w[1] -= road_pitch_rate * c
+    out[0:3] = RA.T @ a
+    out[3:6] = RA.T @ al
+    out[6:9] = pos[0] + RA @ r_pos
+    out[9] = math.atan2(-RA[0, 1], RA[1, 1])
+    out[10] = math.asin(min(1.0, max(-1.0, RA[2, 1])))
+    out[11] = math.atan2(-RA[2, 0], RA[2, 2])
+    out[12:15] = RA.T @ w
+    return mu

@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from observer.config import ConfigError
-from observer.tyre.tir import TirFile, Value, format_tir, read_tir
+from observer.tyre.tir import TirFile, Value, read_tir, write_tir_file
 
 _INF = math.inf
 
@@ -101,8 +101,16 @@ class TyreParams:
         for key in ("UNLOADED_RADIUS", "FNOMIN", "NOMPRES", "LONGVL", "VERTICAL_STIFFNESS",
                     "LONGITUDINAL_STIFFNESS", "LATERAL_STIFFNESS", "VXLOW"):
             if not values[key] > 0:
-                raise ConfigError(self.path, key, "a number > 0", values[key])
+                raise ConfigError(self.path, self._where(key), "a number > 0", values[key])
         self.values = values
+
+    def _where(self, key: str) -> str:
+        """'[SECTION] KEY (line N)' for error messages (the line when the key came from a file)."""
+        hit = self.tir.find(key)
+        if hit is None:
+            return key
+        sec, entry = hit
+        return f"[{sec.name}] {key}" + (f" (line {entry.line_no})" if entry.line_no else "")
 
     def _number(self, key: str, required: bool = False, default: float | None = None) -> float:
         hit = self.tir.find(key)
@@ -110,9 +118,9 @@ class TyreParams:
             if required:
                 raise ConfigError(self.path, key, "a value (required by the MF 6.2 equations); key missing")
             return float(default)  # type: ignore[arg-type]
-        sec, entry = hit
+        entry = hit[1]
         if isinstance(entry.value, str) or isinstance(entry.value, bool):
-            raise ConfigError(self.path, f"[{sec.name}] {key} (line {entry.line_no})", "a number", entry.value)
+            raise ConfigError(self.path, self._where(key), "a number", entry.value)
         return float(entry.value)
 
     # -- access --------------------------------------------------------------
@@ -154,5 +162,4 @@ def load_tir(path: str | Path) -> TyreParams:
 
 def write_tir(params: TyreParams | TirFile, path: str | Path) -> None:
     """Write every key (known or not) back in TNO .tir syntax."""
-    tir = params.tir if isinstance(params, TyreParams) else params
-    Path(path).write_text(format_tir(tir), encoding="utf-8")
+    write_tir_file(params.tir if isinstance(params, TyreParams) else params, path)

@@ -19,6 +19,7 @@ parameter object from it (a missing required key is reported there, with file an
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -171,16 +172,21 @@ def read_tir(path: str | Path) -> TirFile:
 
 
 def format_value(value: Value) -> str:
+    """A value in .tir syntax. A float must be finite: the format has no NaN or infinity (the reader
+    would take 'nan' for a bare word), so writing one is an error, not a silent substitute."""
     if isinstance(value, bool):
         return str(int(value))
     if isinstance(value, int):
         return str(value)
     if isinstance(value, float):
-        return repr(value) if value == value else "0.0"   # repr round-trips a float exactly
+        if not math.isfinite(value):
+            raise ValueError(f"{value!r} is not finite (a .tir value must be a finite number)")
+        return repr(value)   # repr round-trips a float exactly
     return f"'{value}'"
 
 
 def format_tir(tir: TirFile) -> str:
+    """The file's text; a value that cannot be written raises ValueError naming file, section, key."""
     out: list[str] = []
     for sec in tir.sections:
         if sec.name:
@@ -189,7 +195,11 @@ def format_tir(tir: TirFile) -> str:
             if e.key is None:
                 out.append(e.raw or "")
             else:
-                line = f"{e.key:<25}= {format_value(e.value)}"
+                try:
+                    text = format_value(e.value)
+                except ValueError as exc:
+                    raise ValueError(f"{tir.path}: [{sec.name}] {e.key}: {exc}") from None
+                line = f"{e.key:<25}= {text}"
                 if e.comment:
                     line = f"{line:<45} {e.comment}"
                 out.append(line)

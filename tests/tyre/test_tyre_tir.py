@@ -121,3 +121,20 @@ def test_to_vector_layout():
     assert vec[IDX["LMUX"]] == 1.0
     assert params.mx_form == "GENERAL"
     assert isinstance(params, TyreParams)
+
+
+def test_non_positive_dimension_names_section_and_line(tmp_path):
+    lines = (DATA / "MagicFormula61_Parameters.tir").read_text().splitlines()
+    i = next(k for k, line in enumerate(lines) if line.split(" ")[0] == "FNOMIN")
+    lines[i] = "FNOMIN = -4000"
+    path = tmp_path / "neg.tir"
+    path.write_text("\n".join(lines) + "\n")
+    with pytest.raises(ConfigError, match=rf"neg.tir: key '\[\w+\] FNOMIN \(line {i + 1}\)': expected a number > 0"):
+        load_tir(path)
+
+
+def test_writing_a_non_finite_value_is_an_error(tmp_path):
+    params = load_tir(DATA / "MagicFormula62_Parameters.tir").replace(PKY1=float("nan"))
+    with pytest.raises(ValueError, match=r"\[COEFFICIENTS\] PKY1: nan is not finite"):
+        write_tir(params, tmp_path / "nan.tir")
+    assert not (tmp_path / "nan.tir").exists()

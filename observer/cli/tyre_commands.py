@@ -108,14 +108,16 @@ def register(sub) -> None:
     e.add_argument("--tir", required=True, help="tyre property file (.tir)")
     e.add_argument("--in", dest="inp", required=True, metavar="IN.csv",
                    help="columns fz_n, kappa, alpha_rad, gamma_rad, vx_mps[, pressure_pa]")
-    e.add_argument("--out", required=True, metavar="OUT.csv")
+    e.add_argument("--out", required=True, metavar="OUT.csv",
+                   help="IN's columns + fx_n, fy_n, mx_nm, my_nm, mz_nm, kxk_n, kya_n_per_rad, sigmax_m, "
+                        "sigmay_m (ISO-W)")
     e.add_argument("--mode", type=int, default=121,
                    help="MFeval useMode: 121 (default, .tir limits) or 221 (no limits, as the MFeval vectors)")
     e.add_argument("--extra", action="store_true", help="also write mux, muy, trail_m, mzr_nm, re_m")
     e.set_defaults(func=_cmd_eval)
     pl = tsub.add_parser("plot", help="PNGs of Fx(kappa), Fy(alpha) at several cambers, camber thrust, Mz and trail")
-    pl.add_argument("--tir", required=True)
-    pl.add_argument("--out", required=True, metavar="DIR")
+    pl.add_argument("--tir", required=True, help="tyre property file (.tir)")
+    pl.add_argument("--out", required=True, metavar="DIR", help="directory for the PNGs (created if absent)")
     pl.add_argument("--fz", type=float, default=1500.0, help="vertical load for the Fy/Mz plots, N (Fig. 5.7: 1500)")
     pl.add_argument("--vx", type=float, default=20.0, help="forward speed, m/s")
     pl.set_defaults(func=_cmd_plot)

@@ -1,7 +1,7 @@
 """MF 6.2 steady state for one tyre and one point: numba ``@njit`` scalar path for the 800 Hz loop.
 
 Same equations, same order and same guards as the vectorised ``mf62.py`` (thesis appendix A, MFeval
-Solver.m; see that module for the equation notes); ``tests/tyre/test_scalar.py`` proves they agree.
+Solver.m; see that module for the equation notes); ``tests/tyre/test_tyre_scalar.py`` proves they agree.
 ISO-W sign convention (``conventions.py``).
 
     pvec = params.to_vector()                      # once

@@ -12,7 +12,7 @@ The contact point of the unloaded tyre at ISO-W camber gamma (conventions.py) is
 
 and the cross-section contour is z = f(y) = a1 y^6 + a2 y^4 + a3 y^2 + a4 (5.17). The thesis writes
 gamma = dz/dy at the contact point; the published y(gamma) fits tan(gamma) = dz/dy (within 1 deg up to
-60 deg, tests/tyre/test_profile.py), the exact tangency condition.
+60 deg, tests/tyre/test_tyre_profile.py), the exact tangency condition.
 With a vertical deflection d along the road normal (a model state) the loaded contact point is
 r_WP + d (0, sin gamma, cos gamma), i.e. (0, y + d sin gamma, -(z - d cos gamma)): ``loaded_contact``. Coefficients
 are in SI (m) and come from the .tir section [MC_PROFILE] (Tables 5.9, 5.10).

@@ -200,10 +200,13 @@ aero:                                # [T] 4.5.5
   standstill_speed_mps: 0.5          # [E] sign ramp of the constant drag term near standstill
 
 steering:                            # linear steering damper between F and A (part of u_in[19] Tsteer)
-  damper_nms_per_rad: 16.0           # [E] the thesis bike has one (6.6.9: the steer sensor sits on it), value not
-                                     # given; race setting. With the tuned D211 front (.tir: Kya/Fz 41/rad, sigma_y
-                                     # 0.34 m) the wobble of this set (~13.7 Hz) is unstable above ~40 m/s below
-                                     # ~13 N m s/rad (observer.model.linearise.modes); [S] stock GSX-R1000 6.944
+  damper_nms_per_rad: 30.0           # [E] the thesis bike has one (6.6.9: the steer sensor sits on it), value not
+                                     # given; race setting, "suitably adjusted" (thesis literature review, ch. 2: wobble is stabilised by the steering damper).
+                                     # Was 16: with the tuned D211 front (.tir: Kya/Fz 41/rad, sigma_y 0.34 m) and the
+                                     # trail-only Mz of 5.2.10 the wobble (~17 Hz) was unstable from 20 m/s (Re +0.2 1/s
+                                     # upright, +4.2 at 50 deg roll: the 7.4.2 roll step diverged); 25 makes it just
+                                     # stable (zeta 0.02 at 20 m/s, 50 deg), 30 gives margin (observer.analysis.modes,
+                                     # motobs analyze rootlocus); [S] stock GSX-R1000 6.944
 
 rider:                               # [T] 4.6
   surrogate_ay_gain_mps2_per_rad: 1.9   # [T] a'_y = 1.9 q9

@@ -8,6 +8,8 @@ import importlib
 ANALYZE_MODULES: tuple[str, ...] = (
     "observer.cli.analyze_modes",
     "observer.forces.coastdown",     # freewheel (issue 5 item 4a)
+    "observer.analysis.steady_turn",  # steady-turn (issue 5 item 4c)
+    "observer.analysis.roll_step",    # rollstep + turning radius (items 4d, 4e)
 )
 
 

@@ -98,17 +98,13 @@ def _contact_frame(axle):
 
 
 @njit(cache=True)
-def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
-    """Core of the model. Fills K (11x11), fstar (11: F*_r at du/dt = 0, plus nothing else), Bf
-    (11x21: generalised active force per unit input, gravity column per unit g) and kin (N_KIN).
-    Returns mu. f = fstar + Bf @ u_in."""
-    mu, res = solve_mu(q, p, mu0)
-    gq = res[1:12]
-    gmu = res[12]
-    muq = -gq / gmu
-    mudot = 0.0
-    for r in range(11):
-        mudot += muq[r] * u[r]
+def body_kinematics(q, u, p, mu, mudot):
+    """The generated closed-form kinematics at coordinates (q, mu) and speeds (u, dmu/dt).
+
+    Returns (z, pos, jac, acc, wmat, alc, rot, gy): z = [u, dmu/dt] (12) and the arrays of
+    kinematics_gen.kinematics (point positions, their Jacobians in z and convective accelerations,
+    angular-velocity matrices and convective angular accelerations, frame rotations, and the
+    constraint terms; shapes and meaning there). One place that sets up the call for every user."""
     y = np.empty(12)
     y[:11] = q
     y[11] = mu
@@ -123,6 +119,22 @@ def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
     rot = np.empty((4, 3, 3))
     gy = np.empty(13)
     kinematics(y, z, p, pos, jac, acc, wmat, alc, rot, gy)
+    return z, pos, jac, acc, wmat, alc, rot, gy
+
+
+@njit(cache=True)
+def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
+    """Core of the model. Fills K (11x11), fstar (11: F*_r at du/dt = 0, plus nothing else), Bf
+    (11x21: generalised active force per unit input, gravity column per unit g) and kin (N_KIN).
+    Returns mu. f = fstar + Bf @ u_in."""
+    mu, res = solve_mu(q, p, mu0)
+    gq = res[1:12]
+    gmu = res[12]
+    muq = -gq / gmu
+    mudot = 0.0
+    for r in range(11):
+        mudot += muq[r] * u[r]
+    z, pos, jac, acc, wmat, alc, rot, gy = body_kinematics(q, u, p, mu, mudot)
     mu_dd_c = -gy[12] / gmu
 
     # Partial velocities / angular velocities with the dependent pitch eliminated.
@@ -360,27 +372,12 @@ def kinematic_outputs(q, u, params) -> dict[str, float]:
 
 
 @njit(cache=True)
-def imu_kinematics_nb(q, u, udot_, p, mass, inertia, r_aero, r_imu, g):
-    K = np.empty((11, 11))
-    fs = np.empty(11)
-    Bf = np.empty((11, 21))
-    kin = np.empty(N_KIN)
+def imu_kinematics_nb(q, u, udot_, p, r_imu, g):
+    """(acceleration, specific force, angular velocity) of the point r_imu of A (rel. to P, A axes),
+    all in A axes: a = a_P + alpha x r + omega x (omega x r), specific force = a - g_vec."""
     mu, res = solve_mu(q, p, 0.0)
     muq = -res[1:12] / res[12]
-    y = np.empty(12)
-    y[:11] = q
-    y[11] = mu
-    z = np.empty(12)
-    z[:11] = u
-    z[11] = muq @ u
-    pos = np.empty((9, 3))
-    jac = np.empty((9, 3, 12))
-    acc = np.empty((9, 3))
-    wmat = np.empty((5, 3, 12))
-    alc = np.empty((5, 3))
-    rot = np.empty((4, 3, 3))
-    gy = np.empty(13)
-    kinematics(y, z, p, pos, jac, acc, wmat, alc, rot, gy)
+    z, pos, jac, acc, wmat, alc, rot, gy = body_kinematics(q, u, p, mu, muq @ u)
     mudd = muq @ udot_ - gy[12] / res[12]
     zd = np.empty(12)
     zd[:11] = udot_
@@ -411,6 +408,5 @@ def imu_kinematics(q, u, udot_, params, g=None):
     """IMU point on A: (acceleration, specific force (what an accelerometer reads), angular velocity),
     all in A's ISO axes, SI. udot_ from the model (du/dt)."""
     g = params.gravity_mps2 if g is None else g
-    p, m, I, ra = _args(params)
-    return imu_kinematics_nb(np.asarray(q, float), np.asarray(u, float), np.asarray(udot_, float), p, m, I, ra,
+    return imu_kinematics_nb(np.asarray(q, float), np.asarray(u, float), np.asarray(udot_, float), params.p,
                              params.r_imu_A, g)

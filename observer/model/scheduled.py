@@ -6,8 +6,9 @@
   as u_in[20] = g, so no other state-linear term remains; force laws close the loop outside).
 * B = K^-1 Bf and R = K^-1 Gamma are the kinematic coefficients (4.37), tabulated at start-up from the
   full non-linear form (observer/model/kane.py) on a grid of roll q9 (+-60 deg) and steer q11 (+-10 deg),
-  interpolated bilinearly, and expanded to first order in the suspension and tyre coordinates
-  dq = (q1, q2, q3, q4) - nominal about the static pose (the thesis's Taylor coefficients, 4.8.1).
+  interpolated bilinearly, and expanded in the suspension and tyre coordinates dq = (q1, q2, q3, q4) -
+  nominal about the static pose (the thesis's Taylor coefficients, 4.8.1): first order in all four, plus
+  the second-order terms dq1^2, dq2^2 and dq1 dq2 of the long-travel fork and swing-arm (N_TERMS).
 * w: products of speeds. The thesis kept [u9^2, u9 u10, u9 u11, u10 u11] (4.34-4.37); they are the first
   four entries of W_PAIRS. Measured on a sport-bike parameter set at the Table 4.7 mean rates, the
   wheel-spin gyroscopic products dominate (u5 u9 ~27, u5 u10 ~8, u5 u11 ~1.6, u6 u9 ~0.8 rad/s^2 in
@@ -19,7 +20,7 @@
   back, which is exact. Wheel angles q5, q6 do not enter.
 
 Outputs: frame pitch mu and main-frame CoM height from the same tables (the H and K coefficients of
-Table 4.6), first order in dq, scheduled on (roll, steer).
+Table 4.6), with the same Taylor terms in dq, scheduled on (roll, steer).
 
 Integration (800 Hz, u_in held over the step): semi-implicit (symplectic) Euler,
     u_{n+1} = u_n + h (B u_in + R w)(x_n),   q_{n+1} = q_n + h u_{n+1}.
@@ -137,16 +138,13 @@ class ScheduledModel:
 
                 m0, k0 = node(np.zeros(4))
                 self.Mt[i, j, 0], self.Kt[i, j, 0] = m0, k0
-                side = {}
                 for t in range(4):
                     e = np.zeros(4)
                     e[t] = DQ_STEP[t]
-                    side[t] = (node(e), node(-e))
-                    (mp, kp), (mm, km) = side[t]
+                    (mp, kp), (mm, km) = node(e), node(-e)
                     self.Mt[i, j, 1 + t] = (mp - mm) / (2 * DQ_STEP[t])
                     self.Kt[i, j, 1 + t] = (kp - km) / (2 * DQ_STEP[t])
                 for t in range(2):                       # second order in q1, q2 (fork, swing-arm)
-                    (mp, kp), (mm, km) = side[t]
                     h2 = DQ_STEP2[t] ** 2
                     e = np.zeros(4)
                     e[t] = DQ_STEP2[t]

@@ -123,12 +123,8 @@ def test_energy_conserved_without_dissipation(moto):
         return T + V
 
     def _heights(q):
-        from observer.model.generated.kinematics_gen import kinematics
         mu, _ = kane.solve_mu(q, moto.p, 0.0)
-        y = np.r_[q, mu]
-        pos = np.empty((9, 3)); jac = np.empty((9, 3, 12)); acc = np.empty((9, 3))
-        kinematics(y, np.zeros(12), moto.p, pos, jac, acc, np.empty((5, 3, 12)), np.empty((5, 3)),
-                   np.empty((4, 3, 3)), np.empty(13))
+        pos = kane.body_kinematics(q, np.zeros(11), moto.p, mu, 0.0)[1]
         return pos[1:7, 2]
 
     def f(x):
@@ -199,14 +195,11 @@ def test_contact_migrates_along_the_tir_profile():
     if bp.rear.contact_profile != "tir":
         pytest.skip("cbr600rr tyres do not use the .tir profile")
     prof = TyreProfile.from_tir(bp.rear.tir)
-    from observer.model.generated.kinematics_gen import kinematics
     for roll in np.radians([0.0, 20.0, 50.0]):
         q = bp.q_reference()
         q[8], q[3] = roll, 0.008
         mu, _ = kane.solve_mu(q, bp.p, 0.0)
-        pos, rot = np.empty((9, 3)), np.empty((4, 3, 3))
-        kinematics(np.r_[q, mu], np.zeros(12), bp.p, pos, np.empty((9, 3, 12)), np.empty((9, 3)),
-                   np.empty((5, 3, 12)), np.empty((5, 3)), rot, np.empty(13))
+        _, pos, _, _, _, _, rot, _ = kane.body_kinematics(q, np.zeros(11), bp.p, mu, 0.0)
         rW = rot[0].T @ (pos[8] - pos[5])             # T - rear centre in the rear-wheel frame D
         y, z = prof.loaded_contact(roll, 0.008)
         assert np.allclose(rW, [0.0, y, -z], atol=1e-12)

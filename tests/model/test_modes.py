@@ -28,7 +28,9 @@ def test_meijaard_eigenvalues(meijaard, rigid):
         for name, ref in (("weave", weave), ("capsize", capsize), ("castering", castering)):
             lam = L.named_eigenvalue(res, name)
             assert lam is not None, (v, name, res["named"])
-            assert abs(lam - ref) < 0.02 * abs(ref) or (name == "capsize" and abs(ref) < 0.05 and abs(lam - ref) < 0.01), (v, name, lam, ref)
+            # 2 % of |lambda| (issue 4); near its zero crossing (6 m/s: -0.004 1/s) capsize is held to 1e-3 1/s
+            # instead, the size of the finite-stiffness no-slip error (measured 3.6e-4 there, 8.7 %)
+            assert abs(lam - ref) < 0.02 * abs(ref) or (name == "capsize" and abs(ref) < 0.05 and abs(lam - ref) < 1e-3), (v, name, lam, ref)
             if name == "weave":
                 assert lam.imag > 0
 
@@ -67,13 +69,10 @@ def test_steady_turn_balances(moto):
     assert info["residual"] < 1e-6
     # quasi-static balance: tan(effective lean) = v omega / g, the effective lean being that of the line
     # from the contact line to the mass centre (the torus crowns move the contacts inward: less than roll)
-    from observer.model.generated.kinematics_gen import kinematics
     from observer.model import kane
     q, u, _ = model.unpack(xr)
     mu, _ = kane.solve_mu(q, moto.p, 0.0)
-    pos = np.empty((9, 3))
-    kinematics(np.r_[q, mu], np.zeros(12), moto.p, pos, np.empty((9, 3, 12)), np.empty((9, 3)),
-               np.empty((5, 3, 12)), np.empty((5, 3)), np.empty((4, 3, 3)), np.empty(13))
+    pos = kane.body_kinematics(q, np.zeros(11), moto.p, mu, 0.0)[1]
     com = moto.mass @ pos[1:7] / moto.total_mass_kg
     contact_y = 0.5 * (pos[7, 1] + pos[8, 1])
     lean_eff = np.arctan2(contact_y - com[1], com[2])

@@ -54,11 +54,14 @@ def frame_com_lateral_offset_m(ay, az, t_y, z_height, m_total, m_frame):
     return (m_total / m_frame) * (t_y + z_height * ay / az)
 
 
+AZ_MIN_FRACTION_OF_G = 0.25   # below g/4 the specific force a_z carries no lean information (airborne)
+
+
 @njit(cache=True)
-def frame_com_offset_estimate_m(ay, az, t_y, z_height, m_total, m_frame, max_offset):
+def frame_com_offset_estimate_m(ay, az, t_y, z_height, m_total, m_frame, max_offset, g):
     """Eq. 4.11 clipped to the hanging-off limit; a_z below g/4 (airborne, cresting) gives 0 (no
-    information, 4.6: a_z should not stay below g)."""
-    if az < 2.45:
+    information, 4.6: a_z should not stay below g). g: the bike file's gravity (m/s^2)."""
+    if az < AZ_MIN_FRACTION_OF_G * g:
         return 0.0
     a = frame_com_lateral_offset_m(ay, az, t_y, z_height, m_total, m_frame)
     return min(max(a, -max_offset), max_offset)

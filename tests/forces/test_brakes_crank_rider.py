@@ -84,6 +84,10 @@ def test_rider_roll_torque_sign():
 
 
 def test_offset_estimate_is_clipped_and_ignores_low_az():
-    assert frame_com_offset_estimate_m(-1.52, 13.9, -0.07, 0.55, 270.0, 219.6, 0.25) == pytest.approx(-0.16001, abs=1e-5)
-    assert frame_com_offset_estimate_m(-9.0, 9.81, -0.07, 0.55, 270.0, 219.6, 0.25) == -0.25
-    assert frame_com_offset_estimate_m(-1.0, 1.0, -0.07, 0.55, 270.0, 219.6, 0.25) == 0.0
+    g = 9.81
+    assert frame_com_offset_estimate_m(-1.52, 13.9, -0.07, 0.55, 270.0, 219.6, 0.25, g) == pytest.approx(-0.16001, abs=1e-5)
+    assert frame_com_offset_estimate_m(-9.0, 9.81, -0.07, 0.55, 270.0, 219.6, 0.25, g) == -0.25
+    assert frame_com_offset_estimate_m(-1.0, 1.0, -0.07, 0.55, 270.0, 219.6, 0.25, g) == 0.0
+    # the cut-off is g/4 of the given gravity, not a fixed number
+    assert frame_com_offset_estimate_m(-0.1, 2.6, -0.07, 0.55, 270.0, 219.6, 0.25, g) != 0.0
+    assert frame_com_offset_estimate_m(-0.1, 2.6, -0.07, 0.55, 270.0, 219.6, 0.25, 4 * 2.7) == 0.0

@@ -10,6 +10,8 @@ ANALYZE_MODULES: tuple[str, ...] = (
     "observer.forces.coastdown",     # freewheel (issue 5 item 4a)
     "observer.analysis.steady_turn",  # steady-turn (issue 5 item 4c)
     "observer.analysis.roll_step",    # rollstep + turning radius (items 4d, 4e)
+    "observer.analysis.root_locus",   # rootlocus (item 4f)
+    "observer.analysis.coastdown_4th",  # coastdown (item 4b)
 )
 
 

@@ -1,0 +1,128 @@
+"""Root locus of the CBR600RR (issue 5 item 4f; thesis 7.8, Figs. 7.18 and 7.19).
+
+The thesis linearised its model by regressing the tyre forces on roll angle (eq. 7.4, Kin) and plotted the
+eigenvalues of A + B Kin; here the Jacobian of the full non-linear model with MF 6.2 tyres and the force
+modules is taken about each steady state (observer.model.linearise.modes, via `motobs analyze modes`'s
+analyse), which needs no training data. Modes are named from their shapes (linearise.name_modes):
+wheel_hop, wobble, suspension, weave, capsize.
+
+Sweeps: upright 3 -> 60 m/s (Fig. 7.18) and 50 m/s with roll 0 -> 50 deg (Fig. 7.19). The thesis's
+numbers (THESIS_UPRIGHT, THESIS_ROLL) are compared within REL_TOL (35 %, the issue's tolerance).
+"""
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+UPRIGHT_SPEEDS = (3.0, 5.0, 7.5, 10.0, 15.0, 20.0, 25.0, 29.5, 35.0, 40.0, 50.0, 60.0)
+ROLL_SPEED_MPS = 50.0
+ROLLS_DEG = (0.0, 10.0, 20.0, 30.0, 40.0, 50.0)
+REL_TOL = 0.35
+# thesis 7.8: (frequency Hz, damping ratio or None)
+THESIS_UPRIGHT = {"wheel_hop": (17.4, None), "wobble": (8.8, None), "suspension": (2.7, None),
+                  "weave_3mps": (1.5, 0.0), "weave_29.5mps": (2.6, 0.3), "weave_60mps": (5.2, 0.17)}
+THESIS_ROLL = {"wheel_hop": ((17.4, 0.26), (14.9, 0.19)), "wobble": ((8.9, 0.33), (9.9, 0.16)),
+               "weave": ((4.4, 0.21), (5.3, 0.47)), "suspension": ((2.6, 0.30), (1.6, 0.48))}
+NAMES = ("wheel_hop", "wobble", "suspension", "weave", "capsize")
+
+
+def sweep(bike_path: str, speeds, roll_deg: float = 0.0) -> list[dict]:
+    from observer.cli.analyze_modes import analyse
+    return analyse(bike_path, list(speeds), roll_deg)["modes"]
+
+
+def roll_sweep(bike_path: str, speed: float, rolls) -> list[dict]:
+    out = []
+    for r in rolls:
+        out += sweep(bike_path, [speed], r)
+    return out
+
+
+def _fd(rows, name):
+    return [(m["speed_mps"], m["roll_deg"], m["frequency_hz"].get(name), m["damping_ratio"].get(name))
+            for m in rows if "error" not in m]
+
+
+def compare(upright: list[dict], rolled: list[dict]) -> dict:
+    """Our frequencies / damping beside the thesis's, with within-35 % flags."""
+    out = {}
+
+    def within(ours, theirs):
+        return None if ours is None else bool(abs(ours - theirs) <= REL_TOL * theirs)
+
+    for n in ("wheel_hop", "wobble", "suspension"):
+        f = [x[2] for x in _fd(upright, n) if x[2] is not None]
+        if f:
+            out[f"upright_{n}"] = {"ours_hz_min": min(f), "ours_hz_max": max(f), "thesis_hz": THESIS_UPRIGHT[n][0],
+                                   "within_35pct": within(float(np.median(f)), THESIS_UPRIGHT[n][0])}
+    weave = {x[0]: (x[2], x[3]) for x in _fd(upright, "weave") if x[2] is not None}
+    for key, v in (("weave_3mps", 3.0), ("weave_29.5mps", 29.5), ("weave_60mps", 60.0)):
+        if v in weave:
+            f, z = weave[v]
+            out[key] = {"ours_hz": f, "ours_zeta": z, "thesis_hz": THESIS_UPRIGHT[key][0],
+                        "thesis_zeta": THESIS_UPRIGHT[key][1], "within_35pct": within(f, THESIS_UPRIGHT[key][0])}
+    if weave:
+        vz = max(weave, key=lambda v: weave[v][1])
+        out["weave_peak_damping"] = {"ours_speed_mps": vz, "ours_zeta": weave[vz][1], "thesis_speed_mps": 29.5,
+                                     "thesis_zeta": 0.3}
+    for n, ((f0, z0), (f1, z1)) in THESIS_ROLL.items():
+        rows = [x for x in _fd(rolled, n) if x[2] is not None]
+        if len(rows) >= 2:
+            a, b = rows[0], rows[-1]
+            out[f"roll_{n}"] = {"ours_hz": [a[2], b[2]], "ours_zeta": [a[3], b[3]], "ours_roll_deg": [a[1], b[1]],
+                                "thesis_hz": [f0, f1], "thesis_zeta": [z0, z1],
+                                "within_35pct": [within(a[2], f0), within(b[2], f1)],
+                                "same_trend": bool(np.sign(b[2] - a[2]) == np.sign(f1 - f0))}
+    return out
+
+
+def plot(upright, rolled, path) -> None:
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(13, 5.5))
+    for ax, rows, title in ((axes[0], upright, "upright, 3 -> 60 m/s (thesis Fig. 7.18)"),
+                            (axes[1], rolled, f"{ROLL_SPEED_MPS:g} m/s, roll 0 -> 50 deg (thesis Fig. 7.19)")):
+        for n in ("wheel_hop", "wobble", "suspension", "weave"):
+            pts = np.array([m["named"][n] for m in rows if n in m.get("named", {})])
+            if not len(pts):
+                continue
+            line, = ax.plot(pts[:, 0], pts[:, 1] / (2 * math.pi), "-", label=n)
+            ax.plot(pts[0, 0], pts[0, 1] / (2 * math.pi), "s", color=line.get_color())
+            ax.plot(pts[-1, 0], pts[-1, 1] / (2 * math.pi), "D", color=line.get_color())
+        ax.axvline(0, color="k", lw=0.5)
+        ax.set_xlabel("real part [1/s]")
+        ax.set_ylabel("imaginary part / 2 pi [Hz]")
+        ax.set_title(title + "\nsquares: start, diamonds: end")
+        ax.grid(True)
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("rootlocus", help="root locus upright 3-60 m/s and at 50 m/s with roll 0-50 deg (7.8)")
+    p.add_argument("--bike", default=None, help="bike YAML (default configs/bikes/cbr600rr.yaml)")
+    p.add_argument("--json", metavar="OUT.json")
+    p.add_argument("--plot", metavar="OUT.png")
+    p.set_defaults(func=_cmd)
+
+
+def _cmd(args) -> int:
+    from observer.config import config_path
+    bike = str(args.bike or config_path("bikes", "cbr600rr.yaml"))
+    up = sweep(bike, UPRIGHT_SPEEDS)
+    ro = roll_sweep(bike, ROLL_SPEED_MPS, ROLLS_DEG)
+    slim = lambda rows: [{k: m[k] for k in ("speed_mps", "roll_deg", "named", "frequency_hz", "damping_ratio",
+                                            "error") if k in m} for m in rows]
+    res = {"bike": bike, "upright": slim(up), "roll_50mps": slim(ro), "comparison": compare(up, ro)}
+    print(json.dumps(res["comparison"], indent=2))
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2))
+    if args.plot:
+        plot(up, ro, args.plot)
+    return 1 if any("error" in m for m in up + ro) else 0

@@ -56,6 +56,7 @@ from observer.forces.front_suspension import FrontSuspensionParams, fork_force_n
 from observer.forces.rear_suspension import RearSuspensionParams, swingarm_torque_nm
 from observer.forces.rider import RiderParams, rider_roll_torque_nm
 from observer.model.layout import INPUT_INDEX, N_INPUT
+from observer.model.params import swingarm_length_and_angle
 
 DRIVER_NAMES: tuple[str, ...] = (
     "throttle", "gear", "clutch", "brake_front_bar", "brake_rear_bar", "steer_torque_nm",
@@ -174,13 +175,7 @@ class BikeForces:
 
     @classmethod
     def from_config(cls, root: ConfigNode) -> "BikeForces":
-        geo = root.child("geometry")
-        P = geo.array("swingarm_pivot_P", ndim=1)
-        D = geo.array("rear_axle", ndim=1)
-        P = np.array([P[0], P[-1]])
-        D = np.array([D[0], D[-1]])
-        L_sa = float(np.hypot(*(D - P)))
-        q2_ref = math.atan2(-(D - P)[1], -(D - P)[0])
+        L_sa, q2_ref = swingarm_length_and_angle(root.child("geometry"))
         bodies = root.child("bodies")
         m_frame = bodies.child("main_frame_A").number("mass_kg", gt=0.0)
         m_total = sum(bodies.child(k).number("mass_kg", ge=0.0) for k in bodies.keys())

@@ -135,6 +135,20 @@ def _tyre(node: ConfigNode) -> TyreGeometry:
     )
 
 
+def swingarm_length_and_angle(geo: ConfigNode) -> tuple[float, float]:
+    """(L_sa pivot P -> rear axle D in m, q2 at the reference pose in rad) from a bike file's geometry
+    section; q2 > 0 with the axle below the pivot line (layout.py). Used by the model and the force
+    modules, so both read the swing-arm the same way."""
+    Pp, Dp = _point(geo, "swingarm_pivot_P"), _point(geo, "rear_axle")
+    dPD = Dp - Pp
+    L_sa = float(math.hypot(dPD[0], dPD[2]))
+    if L_sa < 1e-3 or abs(dPD[1]) > 1e-9:
+        raise geo.error("rear_axle", "a point in the centre plane away from the swing-arm pivot", Dp.tolist())
+    if dPD[0] >= 0:
+        raise geo.error("rear_axle", "a rear axle behind the swing-arm pivot", Dp.tolist())
+    return L_sa, math.atan2(-dPD[2], -dPD[0])      # axle below the pivot line -> positive
+
+
 def load_bike(path: str | Path) -> BikeParams:
     """Read a bike YAML into BikeParams; errors name the file and key."""
     root = load_yaml(path)
@@ -167,13 +181,7 @@ def bike_from_node(root: ConfigNode) -> BikeParams:
     if np.linalg.norm(off) > 1e-4:
         raise geo.error("front_axle_travel_limit_Q", "a point on the fork slide line through the front axle "
                         f"(off by {np.linalg.norm(off)*1e3:.2f} mm)", Qp.tolist())
-    dPD = Dp - Pp
-    L_sa = float(math.hypot(dPD[0], dPD[2]))
-    if L_sa < 1e-3 or abs(dPD[1]) > 1e-9:
-        raise geo.error("rear_axle", "a point in the centre plane away from the swing-arm pivot", Dp.tolist())
-    if dPD[0] >= 0:
-        raise geo.error("rear_axle", "a rear axle behind the swing-arm pivot", Dp.tolist())
-    q2_ref = math.atan2(-dPD[2], -dPD[0])      # axle below the pivot line -> positive
+    L_sa, q2_ref = swingarm_length_and_angle(geo)
 
     # Tyres and the reference pose: the rear axle must sit where the tyre geometry puts it.
     tyres = root.child("tyres")

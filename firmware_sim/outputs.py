@@ -61,8 +61,19 @@ def write_truth(path: str | Path, columns: Mapping[str, np.ndarray]) -> None:
         np.savetxt(fh, np.column_stack(arrays) if n else np.empty((0, len(order))), fmt=fmt, delimiter=",")
 
 
+def sample_rate_hz(t_s) -> float | None:
+    """Rate of a time column from its median step (None for fewer than two samples)."""
+    t = np.asarray(t_s, dtype=float).reshape(-1)
+    if len(t) < 2:
+        return None
+    return float(1.0 / np.median(np.diff(t)))
+
+
 def write_meta(path: str | Path, *, scenario: str, track: str, seed: int, effects: list, laps: int | None = None,
+               log_rate_hz: float | None = None, truth_rate_hz: float | None = None,
                extra: Mapping | None = None) -> dict:
+    """log_rate_hz, truth_rate_hz: the rates of PATH.csv and PATH.truth.csv (write_simulation measures
+    them from the files' t_s columns)."""
     meta = {
         "scenario": scenario,
         "track": track,
@@ -70,8 +81,8 @@ def write_meta(path: str | Path, *, scenario: str, track: str, seed: int, effect
         "laps": laps,
         "effects": [e.to_json() if hasattr(e, "to_json") else e for e in effects],
         "effect_strings": [e.to_string() if hasattr(e, "to_string") else str(e) for e in effects],
-        "log_rate_hz": 800,
-        "truth_rate_hz": 800,
+        "log_rate_hz": None if log_rate_hz is None else round(log_rate_hz, 6),
+        "truth_rate_hz": None if truth_rate_hz is None else round(truth_rate_hz, 6),
         "python": platform.python_version(),
         "numpy": np.__version__,
     }
@@ -86,5 +97,6 @@ def write_simulation(out_csv: str | Path, measured: Mapping[str, np.ndarray], tr
     paths = output_paths(out_csv)
     write_measured(paths["measured"], measured)
     write_truth(paths["truth"], truth)
-    write_meta(paths["meta"], **meta)
+    write_meta(paths["meta"], log_rate_hz=sample_rate_hz(measured["t_s"]),
+               truth_rate_hz=sample_rate_hz(truth["t_s"]), **meta)
     return paths

@@ -36,6 +36,11 @@ def test_write_simulation_files(tmp_path):
     meta = json.loads(paths["meta"].read_text())
     assert meta["scenario"] == "steady_turn" and meta["seed"] == 4 and meta["track"] == "nutts_like"
     assert meta["effects"][0] == {"name": "gyro_bias", "acts_in": "sensor", "params": {"axis": "y", "radps": 0.003}}
+    assert meta["log_rate_hz"] == pytest.approx(800.0) and meta["truth_rate_hz"] == pytest.approx(800.0)
+    half = {c: v[::2] for c, v in _truth_columns(len(measured["t_s"])).items()}     # rates come from the data
+    m2 = write_simulation(tmp_path / "half.csv", measured, half, scenario="steady_turn", track="nutts_like",
+                          seed=4, effects=effects)
+    assert json.loads(m2["meta"].read_text())["truth_rate_hz"] == pytest.approx(400.0)
     # same seed -> byte-identical measured file
     again = write_simulation(tmp_path / "again.csv", SensorSuite(ORIGIN, seed=4).measure(truth),
                              _truth_columns(len(measured["t_s"])), scenario="steady_turn", track="nutts_like",

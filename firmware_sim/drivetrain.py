@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from observer.config import ConfigNode, config_path, load_yaml
+from observer.forces.engine import RPM_PER_RADPS
 
 
 @dataclass(frozen=True)
@@ -37,7 +38,7 @@ class Drivetrain:
         return table[np.clip(g, 0, self.n_gears)]
 
     def rpm_from_wheel(self, omega_rear_radps, gear):
-        return np.asarray(omega_rear_radps) * self.overall_ratio(gear) * 60.0 / (2.0 * np.pi)
+        return np.asarray(omega_rear_radps) * self.overall_ratio(gear) * RPM_PER_RADPS
 
 
 def _from_node(node: ConfigNode) -> Drivetrain:

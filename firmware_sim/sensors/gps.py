@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from firmware_sim.drivetrain import Drivetrain
+from observer.forces.engine import RPM_PER_RADPS
 from firmware_sim.sensors.truth import TruthSignals, rotation_n_a
 
 
@@ -100,11 +101,13 @@ class GearAssistant:
         self.v_min = node.number("min_speed_mps", ge=0)
         self.dt = drivetrain
         self._gear = 0.0
+        # rpm per (m/s) in each gear, once: the logger's table
+        self.expected = np.array([float(drivetrain.overall_ratio(g)) for g in range(1, drivetrain.n_gears + 1)]
+                                 ) * RPM_PER_RADPS / self.r
 
     def calculate(self, rpm: np.ndarray, speed_mps: np.ndarray) -> np.ndarray:
         """Gear per tick; the last recognised gear is carried between calls (chunks)."""
-        expected = np.array([float(self.dt.overall_ratio(g)) for g in range(1, self.dt.n_gears + 1)])
-        expected = expected * 60.0 / (2 * np.pi * self.r)            # rpm per (m/s) in each gear
+        expected = self.expected
         ratio = rpm / np.maximum(speed_mps, 1e-6)
         rel = np.abs(ratio[:, None] / expected[None, :] - 1.0)
         best = np.argmin(rel, axis=1)

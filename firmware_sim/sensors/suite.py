@@ -24,6 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from observer.config import ConfigNode, config_path, load_yaml
+from observer.forces.engine import RPM_PER_RADPS
 from firmware_sim.drivetrain import Drivetrain, load_drivetrain
 from firmware_sim.effects import SensorModifications
 from firmware_sim.geodesy import GeoOrigin
@@ -34,8 +35,6 @@ from firmware_sim.sensors.pulses import PulseChannel, pulse_sensor_from_config
 from firmware_sim.sensors.streams import sensor_rng
 from firmware_sim.sensors.strokes import ForkGeometry, RearStrokeGeometry, SteeringDamperGeometry
 from firmware_sim.sensors.truth import TruthSignals
-
-RPM_PER_RADPS = 60.0 / (2.0 * np.pi)
 
 
 def load_sensor_config(path: str | Path | None = None) -> ConfigNode:

@@ -12,6 +12,7 @@ ANALYZE_MODULES: tuple[str, ...] = (
     "observer.analysis.roll_step",    # rollstep + turning radius (items 4d, 4e)
     "observer.analysis.root_locus",   # rootlocus (item 4f)
     "observer.analysis.coastdown_4th",  # coastdown (item 4b)
+    "observer.analysis.scheduled_compare",  # rollstep-scheduled (item 4g)
 )
 
 

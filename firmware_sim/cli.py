@@ -2,8 +2,8 @@
 
     motobs simulate --list-effects
     motobs simulate --list-tracks
-    motobs simulate --scenario lap --track nutts_like --laps 3 --effect gyro_bias:axis=z,radps=0.01 \
-                    --seed 1 --out run.csv
+    motobs simulate --scenario lap --track nutts_like --laps 3 --seed 1 --out run.csv \\
+                    --effect gyro_bias:axis=z,radps=0.01
 
 The effect strings and the track are validated before anything runs. The run itself is
 firmware_sim.simulate.run_simulation with the truth plant from ``firmware_sim.plant.make_plant`` (the
@@ -28,16 +28,20 @@ def register(sub) -> None:
     p.add_argument("--list-effects", action="store_true", help="print the effect catalogue and exit")
     p.add_argument("--list-tracks", action="store_true",
                    help="print every track in configs/tracks with the rider's planned lap and exit")
-    p.add_argument("--scenario", choices=SCENARIOS, default="lap")
+    p.add_argument("--scenario", choices=SCENARIOS, default="lap",
+                   help="what the rider does: laps of the track, or one of the thesis's test manoeuvres")
     p.add_argument("--track", default="nutts_like", help="configs/tracks/NAME.yaml or a path")
-    p.add_argument("--laps", type=int, default=1)
-    p.add_argument("--effect", action="append", default=[], metavar="NAME[:key=value,...]")
-    p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--out", metavar="PATH.csv")
+    p.add_argument("--laps", type=int, default=1, help="laps to ride (scenario lap)")
+    p.add_argument("--effect", action="append", default=[], metavar="NAME[:key=value,...]",
+                   help="a hidden effect (repeatable; see --list-effects)")
+    p.add_argument("--seed", type=int, default=0, help="seed of the rider's lap variation and the sensor noise")
+    p.add_argument("--out", metavar="PATH.csv",
+                   help="measured log; PATH.truth.csv and PATH.meta.json are written beside it "
+                        "(with --live: the measured log only)")
     p.add_argument("--live", action="store_true",
                    help="run paced in real time as the logger's firmware, sending its frames on CAN")
-    p.add_argument("--interface", default="virtual")
-    p.add_argument("--channel", default="vcan0")
+    p.add_argument("--interface", default="virtual", help="python-can interface for --live (e.g. socketcan)")
+    p.add_argument("--channel", default="vcan0", help="python-can channel for --live")
     p.set_defaults(func=run)
 
 

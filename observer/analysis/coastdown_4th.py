@@ -94,9 +94,11 @@ def simulate_log(bike_path, out_csv, gear: int = 4, start_rpm: float = 14000.0, 
     model = GearedModel(bp, law, forces.rear_reflected_inertia_kgm2(gear, True))
     n_ratio = forces.gearbox.overall_ratio(gear)
     v0 = start_rpm / RPM_PER_RADPS / n_ratio * forces.rolling_radius_rear_m
-    xr, hold, _ = steady_state(model, v0)       # hold: the drive torque that keeps v0; released at t = 0
     i5 = model.n_pos + model.spd.index(5)
     i6 = model.n_pos + model.spd.index(6)
+    for _ in range(3):       # the wheel's effective radius under load differs from R_r: rescale to start_rpm
+        xr, _, _ = steady_state(model, v0)      # held by a drive torque, released at t = 0
+        v0 *= start_rpm / (RPM_PER_RADPS * n_ratio * xr[i6])
     iv = model.n_pos + model.spd.index(7)
     dt = 1.0 / rate_hz
     every = max(1, int(round(rate_hz / log_rate_hz)))
@@ -106,9 +108,10 @@ def simulate_log(bike_path, out_csv, gear: int = 4, start_rpm: float = 14000.0, 
     while True:
         t = k * dt
         rpm = RPM_PER_RADPS * n_ratio * xr[i6]
-        if k % every == 0:
+        done = rpm <= end_rpm or t >= t_max_s
+        if k % every == 0 or done:
             rows.append((t, rpm, gear, xr[i5], xr[i6], math.hypot(xr[iv], xr[iv + 1])))
-        if rpm <= end_rpm or t >= t_max_s:
+        if done:
             break
         k1 = f(xr)
         k2 = f(xr + 0.5 * dt * k1)

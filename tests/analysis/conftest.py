@@ -1,0 +1,8 @@
+import pytest
+
+from observer.analysis.ride import Bike
+
+
+@pytest.fixture(scope="session")
+def bike():
+    return Bike.load()

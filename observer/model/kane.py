@@ -28,16 +28,19 @@ import math
 import numpy as np
 from numba import njit
 
-from observer.model.generated.kinematics_gen import PARAM_NAMES, constraint_g, kinematics
+from observer.model.generated.kinematics_gen import (FRAME_NAMES, PARAM_NAMES, POINT_NAMES, ROT_NAMES,
+                                                     constraint_g, kinematics)
 from observer.model.layout import N_DOF, N_INPUT
 
-# Body -> index into generated POINT_NAMES / ROT_NAMES / FRAME_NAMES (see kinematics_gen.py)
-_BODY_PT = np.array([1, 2, 3, 4, 5, 6])        # A, B, C, F, D, G mass centres
-_BODY_ROT = np.array([0, 1, 2, 2, 3, 4])       # omega of A, B, F (C moves with F), F, D, G
-_BODY_FRAME = np.array([1, 2, 3, 3, 2, 3])     # carrier frame for the inertia: A, B, F, F, B, F
-_PT_P, _PT_D, _PT_G, _PT_S, _PT_T = 0, 5, 6, 7, 8
-_ROT_A, _ROT_D, _ROT_G = 0, 3, 4
-_FR_A, _FR_B, _FR_F = 1, 2, 3
+# Body -> index into the generated POINT_NAMES / ROT_NAMES / FRAME_NAMES (kinematics_gen.py), for the
+# bodies A, B, C, F, D, G (params.BODY_NAMES order): mass centre, angular velocity (C moves with F),
+# carrier frame of the inertia (wheels: their carriers B and F, being axisymmetric).
+_BODY_PT = np.array([POINT_NAMES.index(b) for b in "ABCFDG"])
+_BODY_ROT = np.array([ROT_NAMES.index(b) for b in "ABFFDG"])
+_BODY_FRAME = np.array([FRAME_NAMES.index(b) for b in "ABFFBF"])
+_PT_P, _PT_D, _PT_G, _PT_S, _PT_T = (POINT_NAMES.index(n) for n in "PDGST")
+_ROT_A, _ROT_D, _ROT_G = (ROT_NAMES.index(n) for n in "ADG")
+_FR_A, _FR_B, _FR_F = (FRAME_NAMES.index(n) for n in "ABF")
 _P_EPS = PARAM_NAMES.index("eps")
 _P_H = PARAM_NAMES.index("H_x")
 
@@ -239,7 +242,7 @@ def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
     # Kinematic outputs.
     kin[0] = mu
     kin[1] = mudot
-    kin[2] = pos[1, 2]
+    kin[2] = pos[_BODY_PT[0], 2]                # A's mass centre
     kin[3] = math.asin(min(1.0, max(-1.0, axf[2])))
     kin[4] = math.asin(min(1.0, max(-1.0, axr[2])))
     hf = math.atan2(xf[1], xf[0])
@@ -382,10 +385,10 @@ def imu_kinematics_nb(q, u, udot_, p, r_imu, g):
     zd = np.empty(12)
     zd[:11] = udot_
     zd[11] = mudd
-    aP = jac[0] @ zd + acc[0]
-    w = wmat[0] @ z
-    al = wmat[0] @ zd + alc[0]
-    RA = rot[1]
+    aP = jac[_PT_P] @ zd + acc[_PT_P]
+    w = wmat[_ROT_A] @ z
+    al = wmat[_ROT_A] @ zd + alc[_ROT_A]
+    RA = rot[_FR_A]
     r = RA @ r_imu
     a = aP + _cross(al, r) + _cross(w, _cross(w, r))
     grav = np.array([0.0, 0.0, -g])

@@ -21,7 +21,8 @@ import numpy as np
 from observer.config import ConfigError, ConfigNode, load_yaml
 from observer.model.generated.kinematics_gen import PARAM_NAMES
 
-PROFILE_KEYS = ("b1", "b2", "b3", "bs", "c1", "c2", "c3", "c4", "cc")   # tools/gen_eom.py
+# Tyre-profile coefficients per wheel, in the generated layout's order (tools/gen_eom.py PROFILE_KEYS).
+PROFILE_KEYS = tuple(n[:-2] for n in PARAM_NAMES if n.endswith("_r"))
 
 # Mass-bearing bodies, in the order of the arrays in BikeParams (and observer/model/kane.py).
 BODY_NAMES = ("A", "B", "C", "F", "D", "G")

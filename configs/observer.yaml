@@ -58,11 +58,11 @@ steering_correction:
   # Estimates from the steering torque scale of ch. 7: a 0 -> 50 deg roll step at 20 m/s needs
   # a few N m steady and ~10-20 N m transient; a roll-rate error of 0.1 rad/s then asks for 2 N m,
   # a tenth of the transient, so the correction follows without dominating the rider input.
-  g1_nm_s_per_rad: 20.0
-  g2_nm_s_per_rad: 5.0
-  g3_nm_s_per_rad: 5.0
-  # Roll channel (C row 8) against a roll reference: 1 deg of roll error -> 0.5 N m.
-  k_roll_nm_per_rad: 30.0
+  g1_nm_s_per_rad: 12.0
+  g2_nm_s_per_rad: 2.0
+  g3_nm_s_per_rad: 2.0
+  # Roll channel (C row 8): gain on the roll-error estimate (thesis_observer.steering): 1 deg -> 1 N m.
+  k_roll_nm_per_rad: 60.0
   # Low-pass on e_y, e_z: 10 ms (16 Hz) keeps weave (<= 5.3 Hz) and wobble (~9-10 Hz, ch. 7) and
   # attenuates the engine lines (half order >= 25 Hz above 3,000 rpm; 211 Hz at 12,670 rpm).
   lowpass_tau_s: 0.010
@@ -116,3 +116,66 @@ measurement:
 innovations:
   alpha: 0.05                    # two-sided chi-square bounds at 95 %
   window: 800                    # 1 s trailing window for the running mean NIS
+
+thesis_observer:
+  # The assembled observer core (observer/estimator/thesis_observer.py; daemon core name "thesis").
+  bike: bikes/cbr600rr.yaml      # the model's parameter set (relative to configs/)
+  # Below this speed slips and wheel-to-road ratios are held at their low-speed forms (tyre_law V_MIN).
+  min_speed_mps: 0.5
+  # Clutch judged engaged when the logged rpm is within this fraction of u6 x overall ratio (the
+  # gear assistant's own tolerance is 6 %, configs/sensors.yaml; pulse-timed rpm at 800 Hz, 12 teeth,
+  # adds a few %): 0.12. Otherwise the engine runs free at the logged rpm and no drive reaches the wheel.
+  clutch_tolerance: 0.12
+  # A lost tick repeats the prediction; more than this many at once (a long bus dropout) are not
+  # caught up, the model just continues (0.1 s).
+  max_catch_up_ticks: 80
+  suspension_correction:
+    # Rows q1, q2 of C: steady-state Kalman gains for (q, u) of a random-acceleration model,
+    # process spectral density q_acc (the error of the model's suspension force balance: damper
+    # curves, friction), measurement sigma from `measurement` above. Estimate: 20 m^2/s^3 at the
+    # fork lets the correction follow a ~5 Hz wheel-hop error within a few cycles without passing the
+    # sensor's quantisation (16 bit) through; the swing-arm in rad (~0.6 m arm) likewise.
+    fork_accel_psd_m2ps3: 20.0
+    swingarm_accel_psd_rad2ps3: 60.0
+  steering:
+    # Steering torque (4.12) = steering_correction (g1 e_x - g2 e_z - g3 sin(roll) e_y + k_roll E)
+    # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E is the roll-error estimate: a
+    # complementary filter of the integrated roll-rate error (above 1/(2 pi roll_error_tau_s)) and the
+    # roll-reference error (below). The proportional gains are the scale of the simulated rider's
+    # roll PID (configs/rider.yaml: kp 60 N m/rad, kd 12 N m s/rad, ki 5), which the bike is known to
+    # tolerate; the integral removes the steady steering torque of a turn from E.
+    roll_error_tau_s: 1.0
+    ki_yaw_nm_per_rad: 0.0
+    ki_roll_nm_per_rad_s: 10.0
+    integral_limit_nm: 30.0
+    # roll reference low-pass (the steady-turn relation is wrong in transients): 0.1 s
+    roll_reference_tau_s: 0.10
+    # no roll reference below this speed (the steady-turn relation divides by nothing useful)
+    roll_reference_min_speed_mps: 5.0
+  rider_com:
+    # Eq. 4.11 T_y is taken at the combined CoM's position along the wheelbase and Z its height
+    # above the road: both from the bike file (masses and mass centres at the reference pose).
+    use_bike_file: true
+  tyre_outputs:
+    # camber thrust (Fy at zero slip angle) is re-evaluated every this many ticks (5 ms, the
+    # OBS_TYRE frame rate): an extra MF call per wheel.
+    camber_thrust_every_ticks: 4
+  position:
+    # x_m, y_m of the estimate: ground position of this point of A (reference pose coordinates,
+    # rear contact at the origin, [x, z] m): the material point of A on the rear contact in the
+    # reference pose, the point the simulator's truth x_m, y_m refer to (firmware_sim/plant.py).
+    point_a_m: [0.0, 0.0]
+    # GPS antenna on A ([x, z] m): as installed (configs/sensors.yaml gps.antenna_a_m, tail unit).
+    gps_antenna_a_m: [-0.35, 0.95]
+    # ENU origin of x_m, y_m: the track's GPS origin (configs/tracks/*.yaml gps_origin).
+    origin_track: tracks/nutts_like.yaml
+  gps_correction:
+    # The thesis integrates position and yaw open loop (Fig. 4.37 shows the drift). With enabled:
+    # false the GPS only sets the initial position and heading (first course over > 0.5 m at
+    # speed). Enabled: every fix pulls the antenna point by position_gain of the error and turns
+    # yaw by yaw_gain of the course error (GPS noise 0.4 m, walk 0.8 m: a gain of 0.05 per 10 Hz fix
+    # is a 2 s time constant that averages the white part).
+    enabled: true
+    position_gain: 0.05
+    yaw_gain: 0.05
+    min_speed_mps: 5.0

@@ -80,6 +80,7 @@ class ObserverCore(Protocol):
 #: Core factories by name. Add a line for a new core ("module:callable", called with a ConfigNode).
 CORE_FACTORIES: dict[str, str] = {
     "kinematic": "observer.baseline:KinematicObserver.from_config",
+    "thesis": "observer.estimator.thesis_observer:ThesisObserver.from_config",
 }
 
 

@@ -1,0 +1,906 @@
+"""The thesis's observer (4.11-4.13, 8.1): the scheduled 11-DOF model driven by the logged inputs and
+kept on the real bike by the measurements, one numba kernel per 800 Hz tick.
+
+Per tick k (dt = 1/800 s; a lost tick repeats the prediction), with x = [u1, q1, ..., u11, q11]:
+
+1. Predict (Hammerstein form, 4.10): u_in from the state and the logged inputs,
+     tyres   per wheel Fz = max(0, k_z q + c_z dq/dt) (q3, q4), kappa = (Omega r_e - V_x)/|V_x|,
+             alpha = atan(V_sy/|V_x|), camber gamma (observer/model/tyre_law.py), from the scheduled
+             kinematic tables (contact_tables.py); MF 6.2 forces at the relaxed slips (5.12, 5.16)
+     forces  BikeForces' assemble_u_in: throttle % -> engine map at the engine speed (clutch engaged:
+             from u6 and the gear's overall ratio; out: the logged rpm) -> gearbox -> rear wheel
+             torque; brake pressures -> brake torques; fork, swing-arm, chain, crank, aero, drag
+     steer   Tsteer = the gyro correction torque of the previous tick (step 3), rider offset A_y
+             from eq. 4.11 (step 4)
+   then dx/dt = A x + B u_in + R w (observer/model/scheduled.py sched_udot), semi-implicit Euler, the
+   drivetrain inertia reflected to u6 in the engaged gear (k66_extra).
+2. Correct (y = C x, output_matrix.py rows; innovations nu = y - C x^- exported with their variances):
+     speed   the wheel-speed Kalman filter (wheel_speed_kf.py) on rows u5, u6: z_i = omega_i r_e,i,
+             h_i = u_i r_e,i / v (the model's own wheel-to-road-speed ratio, slips included), driven by
+             the model's forward acceleration; the model's ground speed (u7, u8) and wheel spins
+             (u5, u6) are then scaled to the corrected v, keeping the model's slips (4.12).
+     strokes fork q1 (fork_mm -> q1) and swing-arm q2 (rear stroke triangle -> q2) correct their
+             (q, u) pairs with the steady-state Kalman gains of a random-acceleration model,
+             q += L_q nu, u += L_u nu (gains from the discrete Riccati equation at start-up; config
+             ``suspension_correction``): the thesis's K (y - C x) for rows 1, 2.
+     gyros   rate-gyro errors e = w_meas - w_model at the IMU (rows 3-5) drive the steering torque
+             (gyro_correction.py, g1 > g2, g3), plus the roll-reference channel (row 8) and a slow
+             integral of the yaw-rate and roll errors so that a steady turn needs no standing error
+             (the thesis used proportional gains only; an integral is what removes the steady
+             steering-torque offset with gains small enough not to amplify engine vibration).
+3. Rider CoM (4.6): accelerometer usability test; eq. 4.11 from the low-passed a_y/a_z, else the
+   surrogate a'_y = -1.9 q9, a'_z; A_y -> rider_offset_m of the next prediction.
+4. TC/ABS (4.13): slip ratios of the measured wheel speeds against the model's axle speeds
+   (control/slip.py), TC torque reduction (target against |roll|, Ktc), ABS factors with the
+   stricter target after activation and the front disabled near full fork extension.
+5. Position: the model integrates T (q7, q8) and yaw q10; optionally (config ``gps_correction``)
+   the GPS fixes pull the antenna point towards them (ENU of the track origin) and the GPS course
+   corrects yaw: the thesis had none (Fig. 4.37 shows the drift), so it is off unless enabled.
+
+Signs: ISO 8855 throughout (ARCHITECTURE.md); layouts observer/model/layout.py.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from observer.config import ConfigNode, config_path, load_yaml
+from observer.control.abs import abs_step
+from observer.control.slip import slip_ratio
+from observer.control.tc import tc_torque_reduction
+from observer.estimator import contact_tables as ctab
+from observer.estimator.contact_tables import contact_outputs
+from observer.estimator.gyro_correction import roll_reference_rad, steering_correction_step
+from observer.estimator.rider_com import (S_AY, S_AZ, S_USABLE, N_STATE_USE, surrogate_accelerations,
+                                          usability_step, wheelbase_line_offset_m)
+from observer.estimator.wheel_speed_kf import (N_OUT as KF_NOUT, O_NIS_F, O_NIS_R, O_S_F, O_S_R, O_USED_F,
+                                               O_USED_R, O_Y_F, O_Y_R, wheel_kf_step)
+from observer.forces.assemble import assemble_u_in
+from observer.forces.engine import RPM_PER_RADPS
+from observer.model.scheduled import sched_udot
+from observer.tyre.mf62_scalar import tyre_scalar
+from observer.tyre.profile import profile_contact
+from observer.tyre.relaxation import relax_step
+
+# ----------------------------------------------------------------------------- layouts
+#: Logged channels the kernel reads, in the order of its measurement vector.
+MEAS_CHANNELS: tuple[str, ...] = (
+    "throttle_pct", "gear", "rpm", "brake_front_bar", "brake_rear_bar", "wx_radps", "wy_radps", "wz_radps",
+    "ax_mps2", "ay_mps2", "az_mps2", "wheel_front_radps", "wheel_rear_radps", "fork_mm", "rear_stroke_mm",
+    "gps_lat_deg", "gps_lon_deg", "gps_speed_mps",
+)
+(M_THR, M_GEAR, M_RPM, M_BF, M_BR, M_WX, M_WY, M_WZ, M_AX, M_AY, M_AZ, M_WF, M_WR, M_FORK, M_REAR,
+ M_LAT, M_LON, M_GSPD) = range(len(MEAS_CHANNELS))
+N_MEAS_IN = len(MEAS_CHANNELS)
+
+#: Kernel outputs, in order (estimate names first: observer/api.py ESTIMATE_NAMES, truth column names).
+OUT_NAMES: tuple[str, ...] = (
+    "speed_mps", "roll_rad", "yaw_rad", "x_m", "y_m", "steer_rad",
+    "fx_front_n", "fy_front_n", "fz_front_n", "fx_rear_n", "fy_rear_n", "fz_rear_n",
+    "slip_angle_front_rad", "slip_angle_rear_rad", "slip_ratio_front", "slip_ratio_rear",
+    "tc_torque_reduction_nm", "abs_front_factor", "abs_rear_factor",
+    # extra estimates (MCAP / estimate CSV)
+    "fy_fz_front", "fy_fz_rear", "camber_thrust_front_n", "slip_fy_front_n", "camber_thrust_rear_n",
+    "slip_fy_rear_n", "camber_front_rad", "camber_rear_rad", "mz_front_nm", "mz_rear_nm",
+    "fork_extension_m", "swingarm_rad", "fork_mm", "rear_stroke_q2_rad", "tyre_defl_front_m",
+    "tyre_defl_rear_m", "fork_speed_mps", "swingarm_rate_radps", "pitch_rad", "yaw_rate_radps",
+    "roll_rate_radps", "steer_rate_radps", "steer_torque_nm", "rider_offset_m", "accel_usable",
+    "roll_reference_rad", "speed_bias_mps2", "accel_model_mps2", "slip_ratio_meas_front",
+    "slip_ratio_meas_rear", "engine_rpm_model", "rear_drive_torque_nm", "wheel_front_model_radps",
+    "wheel_rear_model_radps", "x_rear_contact_m", "y_rear_contact_m",
+    "slip_angle_front_lagged_rad", "slip_angle_rear_lagged_rad", "slip_ratio_front_lagged",
+    "slip_ratio_rear_lagged",
+    # innovations nu = y - C x^- (discovery: observer/discovery/innovations.py OBSERVER_TO_LOG)
+    "innov_fork", "innov_var_fork", "nis_fork", "innov_used_fork",
+    "innov_swingarm", "innov_var_swingarm", "nis_swingarm", "innov_used_swingarm",
+    "innov_wx", "innov_var_wx", "nis_wx", "innov_used_wx",
+    "innov_wy", "innov_var_wy", "nis_wy", "innov_used_wy",
+    "innov_wz", "innov_var_wz", "nis_wz", "innov_used_wz",
+    "innov_wheel_front", "innov_var_wheel_front", "nis_wheel_front", "innov_used_wheel_front",
+    "innov_wheel_rear", "innov_var_wheel_rear", "nis_wheel_rear", "innov_used_wheel_rear",
+    "innov_roll", "innov_var_roll", "nis_roll", "innov_used_roll",
+)
+OUT = {n: i for i, n in enumerate(OUT_NAMES)}
+N_OUT = len(OUT_NAMES)
+INNOVATION_CHANNELS = ("fork", "swingarm", "wx", "wy", "wz", "wheel_front", "wheel_rear", "roll")
+_O = OUT
+(O_SPEED, O_ROLL, O_YAW, O_X, O_Y, O_STEER, O_FXF, O_FYF, O_FZF, O_FXR, O_FYR, O_FZR, O_ALF, O_ALR,
+ O_KAF, O_KAR, O_TC, O_ABSF, O_ABSR) = range(19)
+
+# Parameter vector of the kernel.
+PAR_NAMES: tuple[str, ...] = (
+    "dt", "kz_f", "cz_f", "kz_r", "cz_r", "fork_travel", "v_min", "clutch_tol", "l1_f", "l2_f", "l1_r", "l2_r",
+    "ki_yaw", "ki_roll", "int_max", "rollref_alpha", "gps_on", "gps_pos_gain", "gps_yaw_gain", "gps_vmin",
+    "com_frac", "com_z", "mass_ratio", "min_az", "max_off", "sur_k", "g", "pos_x", "pos_z", "ant_x",
+    "ant_z", "slip_vmin", "abs_dis_ext", "abs_tgt_f", "abs_strict_f", "abs_tgt_r", "abs_strict_r", "kabs",
+    "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
+    "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a",
+)
+PAR = {n: i for i, n in enumerate(PAR_NAMES)}
+N_PAR = len(PAR_NAMES)
+(P_DT, P_KZF, P_CZF, P_KZR, P_CZR, P_TRAVEL, P_VMIN, P_CLUTCH, P_L1F, P_L2F, P_L1R, P_L2R, P_KIY, P_KIR,
+ P_INTMAX, P_RRALPHA, P_GPS_ON, P_GPS_POS, P_GPS_YAW, P_GPS_VMIN, P_COMFRAC, P_COMZ, P_MRATIO, P_MINAZ,
+ P_MAXOFF, P_SURK, P_G, P_POSX, P_POSZ, P_ANTX, P_ANTZ, P_SLIPV, P_ABSDIS, P_ABSTF, P_ABSSF, P_ABSTR,
+ P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
+ P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A) = range(N_PAR)
+
+# Auxiliary state.
+AUX_NAMES: tuple[str, ...] = (
+    "init", "du6dt", "abs_f", "abs_r", "int_yaw", "int_roll", "roll_ref", "tsteer", "offset", "re_f", "re_r",
+    "gps_have", "gps_x", "gps_y", "yaw_init", "tick", "ct_f", "ct_r", "a_model", "last_lat", "last_lon", "e_roll",
+)
+AUX = {n: i for i, n in enumerate(AUX_NAMES)}
+N_AUX = len(AUX_NAMES)
+(A_INIT, A_DU6, A_ABSF, A_ABSR, A_INTY, A_INTR, A_RREF, A_TSTEER, A_OFFSET, A_REF, A_RER, A_GPS_HAVE,
+ A_GPS_X, A_GPS_Y, A_YAW_INIT, A_TICK, A_CTF, A_CTR, A_AMODEL, A_LAST_LAT, A_LAST_LON, A_EROLL) = range(N_AUX)
+
+# WGS84 (a physical definition, as firmware_sim/geodesy.py)
+_WGS84_A = 6378137.0
+_WGS84_E2 = (1.0 / 298.257223563) * (2.0 - 1.0 / 298.257223563)
+
+
+@njit(cache=True)
+def enu_from_geodetic(lat_deg, lon_deg, alt_m, lat0_deg, lon0_deg, alt0_m):
+    """(east, north) m of a WGS84 point in the tangent frame at the origin (geodetic -> ECEF -> ENU)."""
+    def ecef(la, lo, h):
+        sl, cl = math.sin(la), math.cos(la)
+        n = _WGS84_A / math.sqrt(1.0 - _WGS84_E2 * sl * sl)
+        return (n + h) * cl * math.cos(lo), (n + h) * cl * math.sin(lo), (n * (1.0 - _WGS84_E2) + h) * sl
+    la, lo = math.radians(lat_deg), math.radians(lon_deg)
+    la0, lo0 = math.radians(lat0_deg), math.radians(lon0_deg)
+    x, y, z = ecef(la, lo, alt_m)
+    x0, y0, z0 = ecef(la0, lo0, alt0_m)
+    dx, dy, dz = x - x0, y - y0, z - z0
+    e = -math.sin(lo0) * dx + math.cos(lo0) * dy
+    nn = -math.sin(la0) * math.cos(lo0) * dx - math.sin(la0) * math.sin(lo0) * dy + math.cos(la0) * dz
+    return e, nn
+
+
+@njit(cache=True)
+def _point_on_a(q, px, pz):
+    """Ground-plane (x, y) of a point (px, 0, pz) of A (reference-pose coordinates, rear contact at the
+    origin) from T (q7, q8), yaw q10 and roll q9 (pitch neglected): T + Rz(yaw) Rx(roll) r."""
+    c, s = math.cos(q[9]), math.sin(q[9])
+    lat = -pz * math.sin(q[8])                   # y of the point after roll (leaning right -> y < 0)
+    return q[6] + px * c - lat * s, q[7] + px * s + lat * c
+
+
+@njit(cache=True)
+def _wrap_pi(a):
+    """a wrapped to [-pi, pi)."""
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True)
+def _interp(x, xs, ys):
+    return np.interp(x, xs, ys)
+
+
+@njit(cache=True)
+def _tyre_pair(pv_f, pv_r, ts, lin, cfg, q, u, par, aux, dt, tyre, res):
+    """Tyre forces of both wheels at the relaxed slips; advance the relaxation. tyre (10,) as
+    observer.forces.assemble TYRE_NAMES; res (8,) = kappa_ss, alpha_ss, vx per wheel (front, rear), fz_f, fz_r."""
+    vmin = par[P_VMIN]
+    for w in range(2):
+        if w == 0:
+            fz = par[P_KZF] * q[2] + par[P_CZF] * u[2]
+            vx = lin[ctab.L_CVF_X]
+            vsy = lin[ctab.L_SVF_Y]
+            spin = lin[ctab.L_SPIN_F]
+            gamma = cfg[ctab.C_CAMBER_F]
+            re = aux[A_REF]
+            pv = pv_f
+        else:
+            fz = par[P_KZR] * q[3] + par[P_CZR] * u[3]
+            vx = lin[ctab.L_CVR_X]
+            vsy = lin[ctab.L_SVR_Y]
+            spin = lin[ctab.L_SPIN_R]
+            gamma = cfg[ctab.C_CAMBER_R]
+            re = aux[A_RER]
+            pv = pv_r
+        if fz < 0.0:
+            fz = 0.0
+        avx = abs(vx) if abs(vx) > vmin else vmin
+        kappa = (spin * re - vx) / avx
+        alpha = math.atan(vsy / avx)
+        k0 = ts[2 * w]
+        a0 = ts[2 * w + 1]
+        fx, fy, mx, my, mz, sx, sy, re_new = tyre_scalar(pv, fz, k0, a0, gamma, vx, 0.0)
+        ts[2 * w] = relax_step(k0, kappa, vx, sx, dt)
+        ts[2 * w + 1] = relax_step(a0, alpha, vx, sy, dt)
+        if re_new > 0.05:
+            if w == 0:
+                aux[A_REF] = re_new
+            else:
+                aux[A_RER] = re_new
+        tyre[3 * w] = fx
+        tyre[3 * w + 1] = fy
+        tyre[3 * w + 2] = fz
+        tyre[6 + 2 * w] = mx
+        tyre[7 + 2 * w] = mz
+        res[3 * w] = kappa
+        res[3 * w + 1] = alpha
+        res[3 * w + 2] = vx
+        res[6 + w] = fz
+
+
+@njit(cache=True)
+def _heading_speeds(x, u_h):
+    """u (11) with (u7, u8) turned into the heading frame (the tables' frame)."""
+    c, s = math.cos(x[19]), math.sin(x[19])
+    for r in range(11):
+        u_h[r] = x[2 * r]
+    u_h[6] = c * x[12] + s * x[14]
+    u_h[7] = -s * x[12] + c * x[14]
+
+
+@njit(cache=True)
+def _put_innov(out, base, nu, var, used):
+    out[base] = nu
+    out[base + 1] = var
+    out[base + 2] = nu * nu / var if used else np.nan
+    out[base + 3] = 1.0 if used else 0.0
+
+
+@njit(cache=True)
+def _initialise(x, ts, kfx, kfP, kfP0, kf_last, sc, use, aux, meas, fresh, par, qn, q_ref, q2_tab_mm,
+                q2_tab_rad):
+    for r in range(11):
+        x[2 * r] = 0.0
+        x[2 * r + 1] = q_ref[r]
+    for t in range(4):
+        x[2 * t + 1] = qn[t]
+    q1m = par[P_TRAVEL] - meas[M_FORK] * 1e-3
+    if q1m == q1m:
+        x[1] = min(max(q1m, par[P_Q1MIN]), par[P_Q1MAX])
+    q2m = _interp(meas[M_REAR], q2_tab_mm, q2_tab_rad)
+    if q2m == q2m:
+        x[3] = min(max(q2m, par[P_Q2MIN]), par[P_Q2MAX])
+    wf = meas[M_WF] if meas[M_WF] == meas[M_WF] else 0.0
+    wr = meas[M_WR] if meas[M_WR] == meas[M_WR] else 0.0
+    v0 = wf * aux[A_REF] if wf > 0.0 else max(meas[M_GSPD], 0.0)
+    x[8] = wf if wf > 0.0 else v0 / aux[A_REF]
+    x[10] = wr if wr > 0.0 else v0 / aux[A_RER]
+    x[12] = v0                     # heading 0 until the GPS course sets it
+    x[14] = 0.0
+    # roll from the steady-turn relation at the measured yaw rate
+    if v0 > par[P_RRVMIN]:
+        x[17] = math.atan(-v0 * meas[M_WZ] / par[P_G])
+    for k in range(4):
+        ts[k] = 0.0
+    kfx[0] = v0
+    kfx[1] = 0.0
+    for i in range(2):
+        for j in range(2):
+            kfP[i, j] = kfP0[i, j]
+    kf_last[0] = np.nan
+    kf_last[1] = np.nan
+    sc[0] = 0.0
+    sc[1] = 0.0
+    for k in range(use.shape[0]):
+        use[k] = 0.0
+    aux[A_DU6] = 0.0
+    aux[A_ABSF] = 0.0
+    aux[A_ABSR] = 0.0
+    aux[A_INTY] = 0.0
+    aux[A_INTR] = 0.0
+    aux[A_RREF] = x[17]
+    aux[A_TSTEER] = 0.0
+    aux[A_OFFSET] = 0.0
+    aux[A_GPS_HAVE] = 0.0
+    aux[A_YAW_INIT] = 0.0
+    aux[A_AMODEL] = 0.0
+    aux[A_LAST_LAT] = np.nan
+    aux[A_LAST_LON] = np.nan
+    aux[A_EROLL] = 0.0
+    aux[A_INIT] = 1.0
+
+
+@njit(cache=True)
+def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, meas, fresh, n_ticks, out,
+                par, q_ref, s_roll, s_steer, s_qn, s_Mt, s_pairs, k_JT, k_CT,
+                f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv, r_dt, chain_p, aero_p,
+                e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc, refl_inertia,
+                pv_f, pv_r, prof_f, prof_r, kf_p, sc_gains, use_p, tc_roll, tc_tgt, q2_tab_mm, q2_tab_rad,
+                lin, cfg, u_h, tyre, res, drv, u_in, diag):
+    """One 800 Hz tick of the observer (module docstring). All arrays in place; ``out`` (N_OUT) receives
+    the estimates. lin, cfg, u_h, tyre, res, drv, u_in, diag are scratch arrays."""
+    dt = par[P_DT]
+    if aux[A_INIT] == 0.0:
+        # start on the first wheel-speed pulse (the channels read 0 until then), or at standstill
+        moving = meas[M_WF] > 0.0
+        standing = meas[M_GSPD] == meas[M_GSPD] and meas[M_GSPD] < par[P_VMIN] and meas[M_WF] == 0.0
+        if not (moving or standing):
+            for k in range(out.shape[0]):
+                out[k] = np.nan
+            return
+        _initialise(x, ts, kfx, kfP, kfP0, kf_last, sc, use, aux, meas, fresh, par, s_qn, q_ref,
+                    q2_tab_mm, q2_tab_rad)
+    aux[A_TICK] += 1.0
+
+    # ---------------------------------------------------------------- driver inputs (logged)
+    thr = meas[M_THR] * 0.01
+    if not thr == thr:
+        thr = 0.0
+    thr = min(max(thr, 0.0), 1.0)
+    gear_f = meas[M_GEAR] if meas[M_GEAR] == meas[M_GEAR] else 0.0
+    gear = int(gear_f + 0.5)
+    n_gears = refl_inertia.shape[0] - 1
+    if gear < 0 or gear > n_gears:
+        gear = 0
+    rpm_meas = meas[M_RPM] if meas[M_RPM] == meas[M_RPM] else 0.0
+    ratio = misc[10 + gear]
+    engaged = False
+    if gear > 0:
+        rpm_wheel = RPM_PER_RADPS * ratio * x[10]
+        engaged = abs(rpm_meas - rpm_wheel) <= par[P_CLUTCH] * max(rpm_wheel, 1000.0)
+    bf = meas[M_BF] if meas[M_BF] == meas[M_BF] else 0.0
+    br = meas[M_BR] if meas[M_BR] == meas[M_BR] else 0.0
+    drv[0] = thr
+    drv[1] = float(gear)
+    drv[2] = 1.0 if engaged else 0.0
+    drv[3] = max(bf, 0.0)
+    drv[4] = max(br, 0.0)
+    drv[5] = aux[A_TSTEER]
+    drv[6] = aux[A_OFFSET]
+    drv[7] = rpm_meas
+    drv[8] = 0.0
+    drv[9] = 0.0
+    drv[10] = aux[A_DU6]
+    k66 = refl_inertia[gear] if engaged else 0.0
+
+    # ---------------------------------------------------------------- 1. predict
+    nt = int(n_ticks)
+    if nt < 1:
+        nt = 1
+    if nt > par[P_MAXTICKS]:
+        nt = int(par[P_MAXTICKS])
+    q = np.empty(11)
+    u = np.empty(11)
+    omega = np.empty(3)
+    v_before = 0.0
+    for _ in range(nt):
+        for r in range(11):
+            u[r] = x[2 * r]
+            q[r] = x[2 * r + 1]
+        _heading_speeds(x, u_h)
+        v_before = u_h[6]
+        contact_outputs(q, u_h, s_roll, s_steer, s_qn, k_JT, k_CT, lin, cfg)
+        _tyre_pair(pv_f, pv_r, ts, lin, cfg, q, u, par, aux, dt, tyre, res)
+        omega[0] = lin[ctab.L_WX]
+        omega[1] = lin[ctab.L_WY]
+        omega[2] = lin[ctab.L_WZ]
+        assemble_u_in(q, u, drv, tyre, omega, u_in, diag, f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv,
+                      r_dt, chain_p, aero_p, e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc)
+        ud = sched_udot(x, u_in, s_roll, s_steer, s_qn, s_Mt, s_pairs, k66)
+        for r in range(11):
+            x[2 * r] += dt * ud[r]
+            x[2 * r + 1] += dt * x[2 * r]
+        aux[A_DU6] = ud[5]
+        drv[10] = ud[5]
+
+    # forces of this step (estimates), before the correction
+    fz_f = res[6]
+    fz_r = res[7]
+    out[O_FXF] = tyre[0]
+    out[O_FYF] = tyre[1]
+    out[O_FZF] = tyre[2]
+    out[O_FXR] = tyre[3]
+    out[O_FYR] = tyre[4]
+    out[O_FZR] = tyre[5]
+    out[_MZF] = tyre[7]
+    out[_MZR] = tyre[9]
+    out[_ENG_RPM] = diag[0]
+    out[_DRIVE_T] = diag[2]
+
+    # ---------------------------------------------------------------- 2. correct
+    for r in range(11):
+        u[r] = x[2 * r]
+        q[r] = x[2 * r + 1]
+    _heading_speeds(x, u_h)
+    contact_outputs(q, u_h, s_roll, s_steer, s_qn, k_JT, k_CT, lin, cfg)
+    v_model = u_h[6]
+    a_model = (v_model - v_before) / (dt * nt)
+    aux[A_AMODEL] = a_model
+
+    # 2a. wheel-speed Kalman filter (rows u5, u6)
+    re_f = aux[A_REF]
+    re_r = aux[A_RER]
+    vm = v_model if abs(v_model) > par[P_VMIN] else par[P_VMIN]
+    h_f = x[8] * re_f / vm
+    h_r = x[10] * re_r / vm
+    wf = meas[M_WF]
+    wr = meas[M_WR]
+    for _ in range(nt - 1):                      # lost ticks: predict only
+        kfx[0] += dt * (a_model + kfx[1])
+    wheel_kf_step(kfx, kfP, kf_rej, kf_last, kf_p, a_model, wf, wr, re_f, re_r, h_f, h_r, ts[0], ts[2],
+                  kf_out)
+    if abs(v_model) > par[P_VMIN]:
+        sf = kfx[0] / v_model
+        if sf > 0.5 and sf < 2.0:
+            x[8] *= sf
+            x[10] *= sf
+            x[12] *= sf
+            x[14] *= sf
+            for r in range(ctab.L_SPIN_R + 1):   # velocity rows scale with the ground speed and spins
+                lin[r] *= sf
+    else:
+        kfx[0] = v_model                         # standstill: the filter follows the model
+    _put_innov(out, _IN_WF, kf_out[O_Y_F] / re_f, kf_out[O_S_F] / (re_f * re_f), kf_out[O_USED_F] > 0.5)
+    _put_innov(out, _IN_WR, kf_out[O_Y_R] / re_r, kf_out[O_S_R] / (re_r * re_r), kf_out[O_USED_R] > 0.5)
+    if not kf_out[O_NIS_F] == kf_out[O_NIS_F]:
+        out[_IN_WF + 2] = np.nan
+    if not kf_out[O_NIS_R] == kf_out[O_NIS_R]:
+        out[_IN_WR + 2] = np.nan
+
+    # 2b. suspension strokes (rows q1, q2): steady-state Kalman gains on (q, u)
+    q1m = par[P_TRAVEL] - meas[M_FORK] * 1e-3
+    nu1 = q1m - x[1]
+    use1 = nu1 == nu1 and fresh[M_FORK]
+    if use1:
+        x[1] += par[P_L1F] * nu1
+        x[0] += par[P_L2F] * nu1
+    else:
+        nu1 = 0.0 if not nu1 == nu1 else nu1
+    _put_innov(out, _IN_FORK, nu1, par[P_SFORK], use1)
+    q2m = _interp(meas[M_REAR], q2_tab_mm, q2_tab_rad)
+    nu2 = q2m - x[3]
+    use2 = nu2 == nu2 and fresh[M_REAR]
+    if use2:
+        x[3] += par[P_L1R] * nu2
+        x[2] += par[P_L2R] * nu2
+    else:
+        nu2 = 0.0 if not nu2 == nu2 else nu2
+    _put_innov(out, _IN_SA, nu2, par[P_SSA], use2)
+
+    # 2c. rate gyros (rows w1-w3) and the roll reference (row q9) -> steering torque
+    roll = x[17]
+    e_x = meas[M_WX] - lin[ctab.L_WX]
+    e_y = meas[M_WY] - lin[ctab.L_WY]
+    e_z = meas[M_WZ] - lin[ctab.L_WZ]
+    gy_ok = e_x == e_x and e_y == e_y and e_z == e_z
+    vg = par[P_VGYRO]
+    _put_innov(out, _IN_WX, e_x, vg, gy_ok and fresh[M_WX])
+    _put_innov(out, _IN_WY, e_y, vg, gy_ok and fresh[M_WY])
+    _put_innov(out, _IN_WZ, e_z, vg, gy_ok and fresh[M_WZ])
+    v = kfx[0]
+    yaw_rate_meas = math.sin(roll) * meas[M_WY] + math.cos(roll) * meas[M_WZ]
+    # rider CoM (4.6): accelerometer usability and eq. 4.11 / surrogate
+    ay = meas[M_AY]
+    az = meas[M_AZ]
+    ay_s, az_s = surrogate_accelerations(roll, v, yaw_rate_meas, par[P_SURK], par[P_G])
+    acc_ok = ay == ay and az == az
+    if acc_ok:
+        usability_step(use, use_p, ay, az, ay_s, az_s)
+    usable = acc_ok and use[S_USABLE] > 0.5
+    if usable:
+        ay_u = use[S_AY]
+        az_u = use[S_AZ]
+    else:
+        ay_u = ay_s
+        az_u = az_s
+    if az_u < par[P_MINAZ]:
+        az_u = par[P_MINAZ]
+    yf = profile_contact(prof_f, cfg[ctab.C_CAMBER_F])[0]
+    yr = profile_contact(prof_r, cfg[ctab.C_CAMBER_R])[0]
+    t_y = wheelbase_line_offset_m(yf, yr, par[P_COMFRAC])
+    off = par[P_MRATIO] * (t_y + par[P_COMZ] * ay_u / az_u)     # eq. 4.11
+    off = min(max(off, -par[P_MAXOFF]), par[P_MAXOFF])
+    aux[A_OFFSET] = off
+    # roll reference: steady-turn lean of the resultant plus the bike's lean against it (gyro_correction)
+    rr_ok = gy_ok and v > par[P_RRVMIN]
+    if rr_ok:
+        if usable:
+            rr = roll_reference_rad(v, yaw_rate_meas, par[P_G], use[S_AY], use[S_AZ])
+        else:
+            rr = roll_reference_rad(v, yaw_rate_meas, par[P_G], 0.0, 1.0)
+        aux[A_RREF] += par[P_RRALPHA] * (rr - aux[A_RREF])
+    roll_err = aux[A_RREF] - roll
+    _put_innov(out, _IN_ROLL, roll_err, par[P_VROLL], rr_ok)
+    # roll error estimate: complementary filter of the integrated roll-rate error (high frequency)
+    # and the roll-reference error (low frequency), E = a (E + e_x dt) + (1 - a) (roll_ref - roll)
+    a_e = par[P_ETAU_A]
+    if gy_ok:
+        aux[A_EROLL] += e_x * dt * nt
+    if rr_ok:
+        aux[A_EROLL] = a_e * aux[A_EROLL] + (1.0 - a_e) * roll_err
+    t = steering_correction_step(sc, sc_gains, e_x if gy_ok else 0.0, e_y if gy_ok else 0.0,
+                                 e_z if gy_ok else 0.0, roll, aux[A_EROLL])
+    if gy_ok:
+        e_psi = math.sin(roll) * e_y + math.cos(roll) * e_z
+        aux[A_INTY] -= par[P_KIY] * e_psi * dt * nt
+    aux[A_INTR] += par[P_KIR] * aux[A_EROLL] * dt * nt
+    lim = par[P_INTMAX]
+    aux[A_INTY] = min(max(aux[A_INTY], -lim), lim)
+    aux[A_INTR] = min(max(aux[A_INTR], -lim), lim)
+    t += aux[A_INTY] + aux[A_INTR]
+    tmax = sc_gains[5]
+    aux[A_TSTEER] = min(max(t, -tmax), tmax)
+
+    # 2d. GPS (optional): antenna point towards the fix, yaw towards the course
+    if fresh[M_LAT] and fresh[M_LON] and meas[M_LAT] == meas[M_LAT] and meas[M_LON] == meas[M_LON] \
+            and (meas[M_LAT] != aux[A_LAST_LAT] or meas[M_LON] != aux[A_LAST_LON]):
+        aux[A_LAST_LAT] = meas[M_LAT]
+        aux[A_LAST_LON] = meas[M_LON]
+        ge, gn = enu_from_geodetic(meas[M_LAT], meas[M_LON], par[P_ALT0], par[P_LAT0], par[P_LON0], par[P_ALT0])
+        if par[P_GPS_ON] > 0.5:
+            for r in range(11):
+                q[r] = x[2 * r + 1]
+            axm, aym = _point_on_a(q, par[P_ANTX], par[P_ANTZ])
+            if aux[A_GPS_HAVE] > 0.5 and v > par[P_GPS_VMIN]:
+                dxg = ge - aux[A_GPS_X]
+                dyg = gn - aux[A_GPS_Y]
+                if dxg * dxg + dyg * dyg > 0.25:
+                    course = math.atan2(dyg, dxg)
+                    dpsi = _wrap_pi(course - x[19])
+                    gain = 1.0 if aux[A_YAW_INIT] == 0.0 else par[P_GPS_YAW]
+                    dy_ = gain * dpsi
+                    c, s = math.cos(dy_), math.sin(dy_)
+                    u7, u8 = x[12], x[14]
+                    x[12] = c * u7 - s * u8
+                    x[14] = s * u7 + c * u8
+                    x[19] += dy_
+                    if aux[A_YAW_INIT] == 0.0:
+                        aux[A_YAW_INIT] = 1.0
+                        x[13] += ge - axm
+                        x[15] += gn - aym
+            if aux[A_YAW_INIT] > 0.5:
+                x[13] += par[P_GPS_POS] * (ge - axm)
+                x[15] += par[P_GPS_POS] * (gn - aym)
+        aux[A_GPS_X] = ge
+        aux[A_GPS_Y] = gn
+        aux[A_GPS_HAVE] = 1.0
+
+    # ---------------------------------------------------------------- 4. TC / ABS
+    for r in range(11):
+        q[r] = x[2 * r + 1]
+    v_ax_f = lin[ctab.L_CVF_X]
+    v_ax_r = lin[ctab.L_CVR_X]
+    kf_meas = slip_ratio(wf, re_f, v_ax_f, par[P_SLIPV]) if wf == wf else 0.0
+    kr_meas = slip_ratio(wr, re_r, v_ax_r, par[P_SLIPV]) if wr == wr else 0.0
+    red = tc_torque_reduction(kr_meas, q[8], tc_roll, tc_tgt, par[P_KTC])
+    ff, act_f = abs_step(kf_meas, q[0], aux[A_ABSF] > 0.5, par[P_ABSTF], par[P_ABSSF], par[P_KABS],
+                         par[P_ABSMIN], par[P_ABSDIS])
+    fr, act_r = abs_step(kr_meas, -1.0e9, aux[A_ABSR] > 0.5, par[P_ABSTR], par[P_ABSSR], par[P_KABS],
+                         par[P_ABSMIN], 1.0e9)
+    aux[A_ABSF] = 1.0 if act_f else 0.0
+    aux[A_ABSR] = 1.0 if act_r else 0.0
+
+    # ---------------------------------------------------------------- 5. outputs
+    c10, s10 = math.cos(q[9]), math.sin(q[9])
+    out[O_SPEED] = math.sqrt(x[12] * x[12] + x[14] * x[14])
+    out[O_ROLL] = q[8]
+    out[O_YAW] = _wrap_pi(q[9])
+    px, py = _point_on_a(q, par[P_POSX], par[P_POSZ])
+    out[O_X] = px
+    out[O_Y] = py
+    out[O_STEER] = q[10]
+    out[O_ALF] = res[1]                 # kinematic slips (the truth's definition); relaxed ones below
+    out[O_ALR] = res[4]
+    out[O_KAF] = res[0]
+    out[O_KAR] = res[3]
+    out[_LAG] = ts[1]
+    out[_LAG + 1] = ts[3]
+    out[_LAG + 2] = ts[0]
+    out[_LAG + 3] = ts[2]
+    out[O_TC] = red
+    out[O_ABSF] = ff
+    out[O_ABSR] = fr
+    out[_FYFZF] = tyre[1] / fz_f if fz_f > 1.0 else np.nan
+    out[_FYFZR] = tyre[4] / fz_r if fz_r > 1.0 else np.nan
+    # camber thrust (Fy at zero slip angle) vs slip-generated Fy, every camber_every ticks
+    every = int(par[P_CAMBER_EVERY])
+    if every < 1 or int(aux[A_TICK]) % every == 0:
+        aux[A_CTF] = tyre_scalar(pv_f, fz_f, ts[0], 0.0, cfg[ctab.C_CAMBER_F], lin[ctab.L_CVF_X], 0.0)[1]
+        aux[A_CTR] = tyre_scalar(pv_r, fz_r, ts[2], 0.0, cfg[ctab.C_CAMBER_R], lin[ctab.L_CVR_X], 0.0)[1]
+    out[_CTF] = aux[A_CTF]
+    out[_CTF + 1] = tyre[1] - aux[A_CTF]
+    out[_CTF + 2] = aux[A_CTR]
+    out[_CTF + 3] = tyre[4] - aux[A_CTR]
+    out[_CAMF] = cfg[ctab.C_CAMBER_F]
+    out[_CAMF + 1] = cfg[ctab.C_CAMBER_R]
+    out[_SUSP] = x[1]
+    out[_SUSP + 1] = x[3]
+    out[_SUSP + 2] = (par[P_TRAVEL] - x[1]) * 1e3
+    out[_SUSP + 3] = q2m
+    out[_SUSP + 4] = x[5]
+    out[_SUSP + 5] = x[7]
+    out[_SUSP + 6] = x[0]
+    out[_SUSP + 7] = x[2]
+    out[_SUSP + 8] = cfg[ctab.C_MU]
+    out[_SUSP + 9] = x[18]
+    out[_SUSP + 10] = x[16]
+    out[_SUSP + 11] = x[20]
+    out[_SUSP + 12] = aux[A_TSTEER]
+    out[_SUSP + 13] = off
+    out[_SUSP + 14] = 1.0 if usable else 0.0
+    out[_SUSP + 15] = aux[A_RREF]
+    out[_SUSP + 16] = kfx[1]
+    out[_SUSP + 17] = a_model
+    out[_SUSP + 18] = kf_meas
+    out[_SUSP + 19] = kr_meas
+    out[_WFM] = x[8]
+    out[_WFM + 1] = x[10]
+    out[_WFM + 2] = x[13]
+    out[_WFM + 3] = x[15]
+
+
+_MZF, _MZR = OUT["mz_front_nm"], OUT["mz_rear_nm"]
+_ENG_RPM, _DRIVE_T = OUT["engine_rpm_model"], OUT["rear_drive_torque_nm"]
+_FYFZF, _FYFZR = OUT["fy_fz_front"], OUT["fy_fz_rear"]
+_CTF = OUT["camber_thrust_front_n"]
+_CAMF = OUT["camber_front_rad"]
+_SUSP = OUT["fork_extension_m"]
+_WFM = OUT["wheel_front_model_radps"]
+_LAG = OUT["slip_angle_front_lagged_rad"]
+_IN_FORK, _IN_SA, _IN_WX, _IN_WY, _IN_WZ = (OUT[f"innov_{c}"] for c in ("fork", "swingarm", "wx", "wy", "wz"))
+_IN_WF, _IN_WR, _IN_ROLL = OUT["innov_wheel_front"], OUT["innov_wheel_rear"], OUT["innov_roll"]
+assert OUT["slip_ratio_meas_rear"] == _SUSP + 19 and OUT["y_rear_contact_m"] == _WFM + 3
+assert OUT["swingarm_rate_radps"] == _SUSP + 7 and OUT["accel_usable"] == _SUSP + 14
+
+
+# ============================================================================= Python side
+@njit(cache=True)
+def run_batch(meas_mat, fresh_mat, nticks, out_mat, x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use,
+              aux, par, q_ref, s_roll, s_steer, s_qn, s_Mt, s_pairs, k_JT, k_CT,
+              f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv, r_dt, chain_p, aero_p,
+              e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc, refl_inertia,
+              pv_f, pv_r, prof_f, prof_r, kf_p, sc_gains, use_p, tc_roll, tc_tgt, q2_tab_mm, q2_tab_rad,
+              lin, cfg, u_h, tyre, res, drv, u_in, diag):
+    """thesis_step over the rows of meas_mat (n, N_MEAS_IN); out_mat (n, N_OUT)."""
+    for k in range(meas_mat.shape[0]):
+        thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, meas_mat[k], fresh_mat[k],
+                    nticks[k], out_mat[k], par, q_ref, s_roll, s_steer, s_qn, s_Mt, s_pairs, k_JT, k_CT,
+                    f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv, r_dt, chain_p, aero_p,
+                    e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc, refl_inertia,
+                    pv_f, pv_r, prof_f, prof_r, kf_p, sc_gains, use_p, tc_roll, tc_tgt, q2_tab_mm, q2_tab_rad,
+                    lin, cfg, u_h, tyre, res, drv, u_in, diag)
+
+
+def suspension_gains(dt: float, accel_psd: float, sigma: float) -> tuple[float, float, float]:
+    """Steady-state Kalman gains (L_q, L_u) and innovation variance S for a (q, u) pair with random
+    acceleration (spectral density accel_psd) measured in q with noise sigma (discrete Riccati)."""
+    from scipy.linalg import solve_discrete_are
+    F = np.array([[1.0, dt], [0.0, 1.0]])
+    H = np.array([[1.0, 0.0]])
+    Q = accel_psd * np.array([[dt ** 3 / 3.0, dt ** 2 / 2.0], [dt ** 2 / 2.0, dt]])
+    R = np.array([[sigma ** 2]])
+    P = solve_discrete_are(F.T, H.T, Q, R)
+    S = float((H @ P @ H.T + R)[0, 0])
+    K = (P @ H.T / S).ravel()
+    return float(K[0]), float(K[1]), S
+
+
+def combined_com(bike_root: ConfigNode) -> tuple[float, float, float, float]:
+    """(x, z, total mass, mass of A) of bike + rider at the reference pose from the bike file: every
+    body's mass centre, the wheels at their axles (rear contact at the origin, ISO x, z)."""
+    bodies = bike_root.child("bodies")
+    geo = bike_root.child("geometry")
+    m_sum = mx = mz = 0.0
+    for name in bodies.keys():
+        b = bodies.child(name)
+        m = b.number("mass_kg", ge=0)
+        if "com" in b:
+            c = b.array("com", ndim=1)
+        elif name.startswith("rear_wheel"):
+            c = geo.array("rear_axle", ndim=1)
+        else:
+            c = geo.array("front_axle", ndim=1)
+        m_sum += m
+        mx += m * c[0]
+        mz += m * c[-1]
+    return mx / m_sum, mz / m_sum, m_sum, bodies.child("main_frame_A").number("mass_kg", gt=0)
+
+
+@dataclass
+class ThesisObserverSetup:
+    """Everything the kernel needs, built once from configs/observer.yaml (+ bike, tyres, tc_abs)."""
+    params: tuple
+    meas_channels: tuple[str, ...]
+    kf_P0: np.ndarray
+    source: str
+
+
+class ThesisObserver:
+    """The thesis observer as an ObserverCore (observer/api.py): ``step(sample) -> estimates``.
+
+    Build: ``ThesisObserver.load(path=None)`` (configs/observer.yaml) or ``from_config(node)`` (the daemon's
+    ``observer`` node: an optional ``thesis.config`` key names the observer YAML). Start-up builds the
+    scheduled model and the kinematic tables (~2-10 s; numba caches the kernels on disk).
+    ``run_log(log) -> dict of arrays`` runs a whole measured log in one numba loop (motobs estimate).
+    """
+
+    def __init__(self, config_file: str | Path | None = None):
+        self.config_file = str(config_file or config_path("observer.yaml"))
+        root = load_yaml(self.config_file)
+        self._build(root)
+        self.reset()
+
+    @classmethod
+    def load(cls, path: str | Path | None = None) -> "ThesisObserver":
+        return cls(path)
+
+    @classmethod
+    def from_config(cls, node: ConfigNode | None = None) -> "ThesisObserver":
+        path = None
+        if node is not None and "thesis" in node:
+            t = node.child("thesis")
+            if "config" in t:
+                path = t.path_value("config")
+        return cls(path)
+
+    # ------------------------------------------------------------------------------------ build
+    def _build(self, root: ConfigNode) -> None:
+        from observer.control.crash_avoidance import CrashAvoidance
+        from observer.estimator.gyro_correction import SteeringCorrection
+        from observer.estimator.output_matrix import MeasurementNoise
+        from observer.estimator.rider_com import AccelerometerUsability, RiderComParams
+        from observer.estimator.wheel_speed_kf import WheelSpeedKFParams
+        from observer.forces.assemble import BikeForces
+        from observer.model.params import load_bike
+        from observer.model.scheduled import ScheduledModel
+        from observer.tyre.params import load_tir
+        from observer.tyre.profile import TyreProfile
+
+        th = root.child("thesis_observer")
+        bike_path = Path(config_path(*Path(th.string("bike")).parts))
+        self.bike = load_bike(bike_path)
+        bike_root = load_yaml(bike_path)
+        self.forces = BikeForces.from_config(bike_root)
+        self.model = ScheduledModel(self.bike)
+        self.tables = ctab.ContactTables.for_model(self.bike, self.model)
+        kfp = WheelSpeedKFParams.from_config(root.child("wheel_speed_kf"))
+        dt = kfp.dt_s
+        self.dt = dt
+        sc = SteeringCorrection.from_config(root.child("steering_correction"), dt)
+        rc = RiderComParams.from_config(root.child("rider_com"))
+        use = AccelerometerUsability(rc, dt)
+        noise = MeasurementNoise.from_config(root.child("measurement"))
+        ca = CrashAvoidance.from_config(config_path("tc_abs.yaml"))
+        pv_f = load_tir(self.bike.front.tir).to_vector()
+        pv_r = load_tir(self.bike.rear.tir).to_vector()
+        prof_f = TyreProfile.from_tir(self.bike.front.tir).to_vector()
+        prof_r = TyreProfile.from_tir(self.bike.rear.tir).to_vector()
+        sus = th.child("suspension_correction")
+        l1f, l2f, s_fork = suspension_gains(dt, sus.number("fork_accel_psd_m2ps3", gt=0), noise.sigma_fork_m)
+        l1r, l2r, s_sa = suspension_gains(dt, sus.number("swingarm_accel_psd_rad2ps3", gt=0),
+                                          noise.sigma_swingarm_rad)
+        st = th.child("steering")
+        pos = th.child("position")
+        gps = th.child("gps_correction")
+        track = load_yaml(config_path(*Path(pos.string("origin_track")).parts))
+        org = track.child("gps_origin")
+        com_x, com_z, m_tot, m_a = combined_com(bike_root)
+        wheelbase = bike_root.child("geometry").array("front_axle", ndim=1)[0]
+        travel = bike_root.child("front_suspension").child("spring").number("travel_m", gt=0)
+        sensor = self.forces.rear.sensor
+        q2_mm = np.linspace(0.0, 75.0, 751)
+        q2_rad = np.asarray(sensor.q2_from_sensor_mm(q2_mm), float)
+        gb = self.forces.gearbox
+        refl = np.array([0.0] + [self.forces.rear_reflected_inertia_kgm2(g, True)
+                                 for g in range(1, len(gb.overall_ratios()))])
+        af, ar = ca.abs_front, ca.abs_rear
+        p = np.zeros(N_PAR)
+        vals = {
+            "dt": dt, "kz_f": self.bike.front.vertical_stiffness_npm, "cz_f": self.bike.front.vertical_damping_nspm,
+            "kz_r": self.bike.rear.vertical_stiffness_npm, "cz_r": self.bike.rear.vertical_damping_nspm,
+            "fork_travel": travel, "v_min": th.number("min_speed_mps", gt=0),
+            "clutch_tol": th.number("clutch_tolerance", gt=0), "l1_f": l1f, "l2_f": l2f, "l1_r": l1r, "l2_r": l2r,
+            "ki_yaw": st.number("ki_yaw_nm_per_rad", ge=0), "ki_roll": st.number("ki_roll_nm_per_rad_s", ge=0),
+            "int_max": st.number("integral_limit_nm", ge=0),
+            "rollref_alpha": dt / (st.number("roll_reference_tau_s", ge=0) + dt),
+            "gps_on": float(gps.boolean("enabled")), "gps_pos_gain": gps.number("position_gain", ge=0, le=1),
+            "gps_yaw_gain": gps.number("yaw_gain", ge=0, le=1), "gps_vmin": gps.number("min_speed_mps", ge=0),
+            "com_frac": com_x / wheelbase, "com_z": com_z, "mass_ratio": m_tot / m_a,
+            "min_az": rc.min_az_mps2, "max_off": rc.max_offset_m, "sur_k": rc.surrogate_ay_gain_mps2_per_rad,
+            "g": self.bike.gravity_mps2, "pos_x": pos.array("point_a_m", ndim=1)[0],
+            "pos_z": pos.array("point_a_m", ndim=1)[-1], "ant_x": pos.array("gps_antenna_a_m", ndim=1)[0],
+            "ant_z": pos.array("gps_antenna_a_m", ndim=1)[-1], "slip_vmin": ca.min_speed_mps,
+            "abs_dis_ext": af.disable_extension_m, "abs_tgt_f": af.slip_target, "abs_strict_f": af.strict_slip_target,
+            "abs_tgt_r": ar.slip_target, "abs_strict_r": ar.strict_slip_target, "kabs": af.kabs,
+            "abs_min": af.min_factor, "ktc": ca.tc.ktc_nm, "var_fork": s_fork, "var_sa": s_sa,
+            "var_gyro": noise.sigma_gyro_radps ** 2, "var_roll": noise.sigma_roll_rad ** 2,
+            "s_fork": s_fork, "s_sa": s_sa, "lat0": org.number("lat_deg"), "lon0": org.number("lon_deg"),
+            "alt0": org.number("alt_m") if "alt_m" in org else 0.0,
+            "max_ticks": float(th.integer("max_catch_up_ticks", ge=1)),
+            "camber_every": float(th.child("tyre_outputs").integer("camber_thrust_every_ticks", ge=1)),
+            "q1_min": 0.0, "q1_max": travel, "q2_min": float(q2_rad.min()), "q2_max": float(q2_rad.max()),
+            "rollref_vmin": st.number("roll_reference_min_speed_mps", ge=0),
+            "eroll_a": st.number("roll_error_tau_s", gt=0) / (st.number("roll_error_tau_s", gt=0) + dt),
+        }
+        for k, v in vals.items():
+            p[PAR[k]] = v
+        self.par = p
+        self.gains = dict(fork=(l1f, l2f), swingarm=(l1r, l2r))
+        self.kf_P0 = kfp.initial_covariance()
+        tc = ca.tc
+        self._const = (p, self.bike.q_reference(), *self.model._tabs(), self.tables.JT, self.tables.CT,
+                       *self.forces.packed(), refl, pv_f, pv_r, prof_f, prof_r, kfp.packed(), sc.gains.copy(),
+                       use.p.copy(), tc.roll_table_rad, tc.slip_target_table,
+                       q2_mm, q2_rad)
+        self._scratch = (np.empty(ctab.N_LIN), np.empty(ctab.N_CFG), np.empty(11), np.zeros(10), np.zeros(8),
+                         np.zeros(11), np.zeros(21), np.zeros(4))
+        self._re0 = (self.bike.front.upright_radius_m, self.bike.rear.upright_radius_m)
+
+    # ------------------------------------------------------------------------------------ state
+    def reset(self) -> None:
+        self.x = np.zeros(22)
+        self.ts = np.zeros(4)
+        self.kfx = np.zeros(2)
+        self.kfP = self.kf_P0.copy()
+        self.kf_rej = np.zeros(2, dtype=np.int64)
+        self.kf_last = np.full(2, np.nan)
+        self.kf_out = np.zeros(KF_NOUT)
+        self.sc = np.zeros(2)
+        self.use = np.zeros(N_STATE_USE)
+        self.aux = np.zeros(N_AUX)
+        self.aux[A_REF], self.aux[A_RER] = self._re0
+        self.out = np.full(N_OUT, np.nan)
+        self._idx = None
+        self._last_tick = None
+        self._meas = np.zeros(N_MEAS_IN)
+        self._fresh = np.zeros(N_MEAS_IN, dtype=np.bool_)
+
+    def _state(self):
+        return (self.x, self.ts, self.kfx, self.kfP, self.kf_P0, self.kf_rej, self.kf_last, self.kf_out, self.sc,
+                self.use, self.aux)
+
+    # ------------------------------------------------------------------------------------ daemon path
+    def step(self, sample) -> dict[str, float]:
+        if self._idx is None:
+            missing = [c for c in MEAS_CHANNELS if c not in sample.index]
+            if missing:
+                raise ValueError(f"thesis observer: sample lacks channels {', '.join(missing)}")
+            self._idx = np.array([sample.index[c] for c in MEAS_CHANNELS], dtype=np.int64)
+        n = 1 if self._last_tick is None else max(1, sample.tick - self._last_tick)
+        self._last_tick = sample.tick
+        self._meas[:] = sample.values[self._idx]
+        self._fresh[:] = sample.fresh[self._idx]
+        thesis_step(*self._state(), self._meas, self._fresh, float(n), self.out, *self._const, *self._scratch)
+        return dict(zip(OUT_NAMES, self.out.tolist()))
+
+    # ------------------------------------------------------------------------------------ batch path
+    def run_arrays(self, meas: np.ndarray, fresh: np.ndarray, nticks: np.ndarray) -> np.ndarray:
+        """(n, N_OUT) estimates for measurement rows (n, N_MEAS_IN) in MEAS_CHANNELS order."""
+        meas = np.ascontiguousarray(meas, dtype=np.float64)
+        fresh = np.ascontiguousarray(fresh, dtype=np.bool_)
+        out = np.full((meas.shape[0], N_OUT), np.nan)
+        run_batch(meas, fresh, np.ascontiguousarray(nticks, dtype=np.float64), out, *self._state(),
+                  *self._const, *self._scratch)
+        return out
+
+    def run_log(self, log, *, reset: bool = True) -> dict[str, np.ndarray]:
+        """Estimates over a measured log (observer.io.csvlog.LogData or path) as column arrays (t_s first).
+
+        Channels are used at the log's values; a held slow channel (GPS) is fresh where it changes
+        and at its first sample; the 800 Hz channels are fresh wherever finite."""
+        from observer.io.csvlog import LogData, read_log
+        log = log if isinstance(log, LogData) else read_log(log)
+        cols = log.columns if hasattr(log, "columns") else log
+        missing = [c for c in MEAS_CHANNELS if c not in cols]
+        if missing:
+            raise ValueError(f"{getattr(log, 'path', 'log')}: missing channels {', '.join(missing)}")
+        t = np.asarray(cols["t_s"], float)
+        meas = np.column_stack([np.asarray(cols[c], float) for c in MEAS_CHANNELS])
+        fresh = np.isfinite(meas)
+        for c in ("gps_lat_deg", "gps_lon_deg", "gps_speed_mps", "gear"):
+            j = MEAS_CHANNELS.index(c)
+            col = meas[:, j]
+            ch = np.ones(len(col), bool)
+            ch[1:] = col[1:] != col[:-1]
+            fresh[:, j] &= ch
+        period = self.dt
+        nt = np.ones(len(t))
+        if len(t) > 1:
+            nt[1:] = np.maximum(1.0, np.round(np.diff(t) / period))
+        if reset:
+            self.reset()
+        out = self.run_arrays(meas, fresh, nt)
+        res = {"t_s": t}
+        for i, n in enumerate(OUT_NAMES):
+            res[n] = out[:, i]
+        return res

@@ -41,7 +41,8 @@ segments:
 practical:
   gyro_bias_radps: 0.004              # 0.23 deg/s: a MEMS rate gyro's turn-on bias is of this order
   wheel_radius_scale: 0.004           # 0.4 %: rolling radius varies by about this with pressure and wear
-  delay_s: 0.0025                     # 2 samples at 800 Hz
+  delay_s: 0.004                      # 3 samples at 800 Hz; the pulse-lag model of the wheel channels is good
+                                      # to ~2 ms (one rear pulse period is ~18 ms at 35 m/s)
   stroke_offset_mm: 0.3               # 0.2 % of the 150 mm fork sensor; about 0.25 deg of steer
   cda_scale: 0.05                     # 5 % of CdA
   headwind_mps: 1.0

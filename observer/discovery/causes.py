@@ -22,13 +22,14 @@ Sign conventions are the log's (ISO 8855: x forward, y left, z up; ARCHITECTURE.
 """
 from __future__ import annotations
 
+import warnings
 from dataclasses import dataclass, field
 import numpy as np
 
 from observer.discovery.context import Context, LogContext
 from observer.discovery.fitting import golden_section
 from observer.discovery.orders import Demodulator, rpm_notch, track_order
-from observer.discovery.residuals import estimate_delay_s
+from observer.discovery.residuals import estimate_delay_s, estimate_shift_s
 from observer.discovery.signals import (derivative, freewheel_mask, highpass, lowpass,
                                         min_duration, steady_mask, wheel_speed_mps)
 
@@ -290,16 +291,31 @@ def _rate_signals(lc: LogContext, ctx: Context) -> tuple[dict[str, np.ndarray], 
         else:
             zc = derivative(np.log(np.maximum(lowpass(x, 5.0, fs), 1.0)), fs, 0.1)
             omega = x * (2 * np.pi / 60.0 if c.endswith("rpm") else 1.0)
-            valid = mask & (omega > 1.0)
-            lag[c] = float(nom.pulse_lag_periods * np.mean(2 * np.pi / (teeth[c] * omega[valid]))) if valid.any() else 0.0
+            # a pulse channel reads 0 until its second edge and after a stop: the step into and out of
+            # 0 would dominate every cross-correlation, so 0.5 s either side of any dropout is excluded
+            alive = _erode(omega > 1.0, int(0.5 * fs))
+            zc = np.where(alive, zc, np.nan)
+            valid = mask & alive
+            # the lag that matters is where the rate signal has its energy (speed changes, often at low
+            # speed with long pulse periods): weight the pulse period by z^2
+            if valid.any():
+                period = 2 * np.pi / (teeth[c] * omega[valid])
+                w = zc[valid] ** 2
+                lag[c] = float(nom.pulse_lag_periods * (np.sum(w * period) / np.sum(w) if np.sum(w) > 0 else period.mean()))
+            else:
+                lag[c] = 0.0
         z[c] = zc
     if "rpm" in z and "shaft_rpm" in lg.columns:
         # engine coupled to the gearbox only with the clutch engaged: ratio steady, in gear
+        # (5 % tolerance on the ratio: a delay of the rpm channel itself moves the ratio by tau d(ln v)/dt,
+        # ~1 %, and must not be masked away; gear changes and a pulled clutch move it by 10-30 %)
         lr = np.log(np.maximum(lg["rpm"], 1.0) / np.maximum(lg["shaft_rpm"], 1.0))
-        steady = np.abs(lr - lowpass(lr, 0.5, fs)) < 0.01
+        steady = np.abs(lr - lowpass(lr, 0.5, fs)) < 0.05
         if "gear" in lg.columns:
             steady &= lg["gear"] >= 1
-        z["rpm"] = np.where(min_duration(steady, int(0.5 * fs)), z["rpm"], np.nan)
+            change = np.r_[False, np.diff(lg["gear"]) != 0]
+            steady &= ~(np.convolve(change.astype(float), np.ones(int(0.6 * fs) | 1), mode="same") > 0)
+        z["rpm"] = np.where(_erode(min_duration(steady, int(0.5 * fs)), int(0.2 * fs)), z["rpm"], np.nan)
     return z, mask, lag
 
 
@@ -410,9 +426,9 @@ class ChannelDelay(Cause):
                     m = mask & lc.train & np.isfinite(z[a]) & np.isfinite(z[b])
                     if m.sum() < 5 * fs:
                         continue
-                    za = np.where(m, z[a] - np.nanmean(z[a][m]), 0.0)
-                    zb = np.where(m, z[b] - np.nanmean(z[b][m]), 0.0)
-                    d, rho = estimate_delay_s(za, zb, fs, 0.25, differentiate=False, decimate=4)
+                    # least-squares shift on the valid samples, evaluated at 200 Hz (z is low-passed at 5 Hz)
+                    q = 4
+                    d, rho = estimate_shift_s(z[a][::q], z[b][::q], fs / q, 0.25, mask=m[::q], step_s=0.0025)
                     if rho < 0.3:
                         continue
                     d -= lag[b] - lag[a]
@@ -449,11 +465,21 @@ class ChannelDelay(Cause):
             if not partners:
                 continue
             t = lc.log.t_s
-            ref = np.nanmean(np.vstack([z[c] for c in partners]), axis=0)
-            zc = z[c_star]
-            shifted = np.interp(t + d, t, np.nan_to_num(zc), right=np.nan)
-            shifted[~np.isfinite(np.interp(t + d, t, zc))] = np.nan
-            m = mask & lc.held & np.isfinite(zc) & np.isfinite(ref)
+
+            def advanced(x, by):
+                """x read ``by`` seconds later (NaN where that leaves the record or x is undefined)."""
+                y = np.interp(t + by, t, np.nan_to_num(x), right=np.nan)
+                y[np.interp(t + by, t, np.isfinite(x).astype(float)) < 0.999] = np.nan
+                return y
+
+            # every channel with its own pulse lag removed (the nominal sensor model); the extension
+            # adds the fitted delay d to the delayed channel's model
+            with np.errstate(invalid="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)   # no partner defined here: NaN, dropped
+                ref = np.nanmean(np.vstack([advanced(z[c], lag[c]) for c in partners]), axis=0)
+            zc = advanced(z[c_star], lag[c_star])
+            shifted = advanced(z[c_star], lag[c_star] + d)
+            m = mask & lc.held & np.isfinite(zc) & np.isfinite(shifted) & np.isfinite(ref)
             parts.append((zc[m] - ref[m], shifted[m] - ref[m], lc.block[m]))
         eb, ea, blk = _pool(parts)
         others = ", ".join(f"{c} {1e3 * tau[c]:+.1f} ms" for c in chans if c != c_star)

@@ -145,6 +145,49 @@ def estimate_delay_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, m
     return k / fs_hz, float(cc.rho[i])
 
 
+def estimate_shift_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, max_delay_s: float,
+                     mask: np.ndarray | None = None, *, step_s: float | None = None) -> tuple[float, float]:
+    """Delay of ``delayed`` behind ``reference`` by least squares on the masked samples only:
+        tau = argmin sum_{k in mask} (delayed_k - reference(t_k - tau))^2
+    (reference interpolated; NaN samples dropped). Unlike a cross-correlation of zero-filled signals,
+    the mask does not pull the estimate towards zero lag when the valid pieces are short (engine speed
+    between gear changes). Coarse grid at ``step_s`` (default 2 samples), then golden section.
+    Returns (tau, correlation of the aligned pair)."""
+    from observer.discovery.fitting import golden_section
+    a = np.asarray(reference, float)
+    b = np.asarray(delayed, float)
+    n = len(a)
+    t = np.arange(n) / fs_hz
+    m = np.isfinite(b) if mask is None else (np.asarray(mask, bool) & np.isfinite(b))
+    fa = np.isfinite(a)
+    a0 = np.where(fa, a, 0.0)
+    idx = np.flatnonzero(m)
+    if len(idx) < 10:
+        return 0.0, 0.0
+
+    def cost(tau):
+        ts = t[idx] - tau
+        ai = np.interp(ts, t, a0)
+        ok = np.interp(ts, t, fa.astype(float)) > 0.999
+        if ok.sum() < 10:
+            return np.inf
+        d = b[idx][ok] - ai[ok]
+        return float(np.mean((d - d.mean()) ** 2))
+
+    step = step_s or 2.0 / fs_hz
+    grid = np.arange(-max_delay_s, max_delay_s + step / 2, step)
+    costs = np.array([cost(g) for g in grid])
+    j = int(np.argmin(costs))
+    lo, hi = grid[max(j - 1, 0)], grid[min(j + 1, len(grid) - 1)]
+    tau = golden_section(cost, lo, hi, tol=0.05 / fs_hz, passes=40).x if hi > lo else grid[j]
+    ts = t[idx] - tau
+    ok = np.interp(ts, t, fa.astype(float)) > 0.999
+    ai = np.interp(ts, t, a0)[ok]
+    bi = b[idx][ok]
+    rho = float(np.corrcoef(ai, bi)[0, 1]) if ok.sum() > 2 and np.std(ai) > 0 and np.std(bi) > 0 else 0.0
+    return float(tau), rho
+
+
 # ----------------------------------------------------------------------------- NIS
 @dataclass(frozen=True)
 class NisCheck:

@@ -202,23 +202,22 @@ class Track:
             y[m] = g.y0_m + dy
         return (x, y) if np.ndim(s) else (float(x), float(y))
 
-    def heading(self, s):
-        """Heading theta(s), rad, CCW from east, unwrapped within a lap."""
+    def _per_segment(self, s, quantity: str):
+        """A segment quantity ('heading', 'curvature') at lap distance(s) s, each point from its segment."""
         s, idx, sig = self._locate(s)
         out = np.empty_like(sig)
         for i in np.unique(idx):
             m = idx == i
-            out[m] = self.segments[i].heading(sig[m])
+            out[m] = getattr(self.segments[i], quantity)(sig[m])
         return out if np.ndim(s) else float(out)
+
+    def heading(self, s):
+        """Heading theta(s), rad, CCW from east, unwrapped within a lap."""
+        return self._per_segment(s, "heading")
 
     def curvature(self, s):
         """Curvature kappa(s), 1/m, positive = left-hand bend."""
-        s, idx, sig = self._locate(s)
-        out = np.empty_like(sig)
-        for i in np.unique(idx):
-            m = idx == i
-            out[m] = self.segments[i].curvature(sig[m])
-        return out if np.ndim(s) else float(out)
+        return self._per_segment(s, "curvature")
 
     def elevation_m(self, s):
         if self.elevation is None:

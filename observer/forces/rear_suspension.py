@@ -157,8 +157,13 @@ class StrokeSensor:
         """Inverse: swing-arm angle q2 (rad) from the sensor reading (mm from full extension)."""
         length = self.a_m - 1e-3 * np.asarray(sensor_mm, dtype=float)
         cos_t = (self.b_m ** 2 + self.c_m ** 2 - length ** 2) / (2 * self.b_m * self.c_m)
-        if np.any(length < abs(self.b_m - self.c_m)) or np.any(length > self.b_m + self.c_m):
-            raise ValueError("rear stroke sensor reading outside the A/B/C triangle's range")
+        bad = (length < abs(self.b_m - self.c_m)) | (length > self.b_m + self.c_m)
+        if np.any(bad):
+            lo_mm = 1000.0 * (self.a_m - (self.b_m + self.c_m))
+            hi_mm = 1000.0 * (self.a_m - abs(self.b_m - self.c_m))
+            first = int(np.flatnonzero(np.atleast_1d(bad))[0])
+            raise ValueError(f"rear stroke sensor reading {np.atleast_1d(sensor_mm)[first]:g} mm (sample {first}) "
+                             f"outside the A/B/C triangle's range [{lo_mm:.1f}, {hi_mm:.1f}] mm")
         return self.q2_full_extension_rad - (self.theta_ext_rad - np.arccos(cos_t))
 
 

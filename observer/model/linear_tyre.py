@@ -35,7 +35,8 @@ class LinearTyre:
     sigma_m: float
 
     @classmethod
-    def from_geometry(cls, tg, rigid: bool = False) -> "LinearTyre":
+    def from_geometry(cls, tg, rigid: bool = False, where: str = "tyre") -> "LinearTyre":
+        """``where`` names the tyre in errors, e.g. 'bike.yaml: tyres.front'."""
         lin = tg.linear
         if rigid:
             return cls(RIGID_VERTICAL_NPM, max(tg.vertical_damping_nspm, 1.0e3), RIGID_SLIP_STIFFNESS, 0.0,
@@ -43,7 +44,7 @@ class LinearTyre:
         missing = [k for k in ("cornering_stiffness_per_rad", "camber_stiffness_per_rad",
                                "longitudinal_stiffness", "relaxation_length_m") if k not in lin]
         if missing:
-            raise ValueError(f"tyre 'linear' section lacks {', '.join(missing)} (configs/bikes/README.md)")
+            raise ValueError(f"{where}: 'linear' section lacks {', '.join(missing)} (configs/bikes/README.md)")
         return cls(tg.vertical_stiffness_npm, tg.vertical_damping_nspm, lin["cornering_stiffness_per_rad"],
                    lin["camber_stiffness_per_rad"], lin["longitudinal_stiffness"], lin["relaxation_length_m"])
 
@@ -63,8 +64,8 @@ class LinearTyreLaw:
 
     def __init__(self, params, rigid: bool = False, extra=None):
         self.params = params
-        self.front = LinearTyre.from_geometry(params.front, rigid)
-        self.rear = LinearTyre.from_geometry(params.rear, rigid)
+        self.front = LinearTyre.from_geometry(params.front, rigid, f"{params.file}: tyres.front")
+        self.rear = LinearTyre.from_geometry(params.rear, rigid, f"{params.file}: tyres.rear")
         self.extra = extra
         self.lagged = [t.sigma_m > 0 for t in (self.front, self.rear)]
         self.n_states = sum(self.lagged)

@@ -89,3 +89,9 @@ def test_stroke_sensor_rejects_impossible_reading():
     s = StrokeSensor(0.241, 0.485, 0.370, 0.19)
     with pytest.raises(ValueError):
         s.q2_from_sensor_mm(500.0)
+
+
+def test_impossible_reading_error_names_the_value_and_range():
+    s = StrokeSensor(0.241, 0.485, 0.370, 0.19)
+    with pytest.raises(ValueError, match=r"reading 500 mm \(sample 1\) outside .*\[-614\.0, 126\.0\] mm"):
+        s.q2_from_sensor_mm([10.0, 500.0])

@@ -47,10 +47,11 @@ class ForkGeometry:
 
 @dataclass(frozen=True)
 class RearStrokeGeometry:
-    a_mm: float = 241.0
-    b_mm: float = 485.0
-    c_mm: float = 370.0
-    q2_topout_rad: float = 0.26
+    """A, B, C (mm) and q2 at top-out (rad): from the bike file's rear_suspension (or configs/sensors.yaml)."""
+    a_mm: float
+    b_mm: float
+    c_mm: float
+    q2_topout_rad: float
 
     @property
     def theta0_rad(self) -> float:
@@ -72,8 +73,9 @@ class RearStrokeGeometry:
 
 @dataclass(frozen=True)
 class SteeringDamperGeometry:
-    arm_radius_mm: float = 65.0
-    damper_length_mm: float = 260.0
+    """Arm radius r and straight-ahead damper length d (mm): configs/sensors.yaml steering."""
+    arm_radius_mm: float
+    damper_length_mm: float
 
     def length_mm(self, steer_rad):
         r, d = self.arm_radius_mm, self.damper_length_mm

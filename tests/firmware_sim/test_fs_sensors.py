@@ -208,6 +208,24 @@ def test_geometry_shared_with_the_bike_file(tmp_path):
     assert alone.rear_geom.q2_topout_rad == load_sensor_config().child("rear").number("q2_topout_rad")
 
 
+def test_stroke_geometry_agrees_with_the_force_modules():
+    """The simulator's stroke sensors (truth -> mm) and the force modules' conversions that the observer
+    inverts (observer.forces: 6.6.7, 6.6.8) are written independently: on the same bike file they must agree."""
+    from observer.config import config_path
+    from observer.forces.assemble import BikeForces
+    from observer.forces.front_suspension import fork_sensor_mm_from_q1
+    bike = config_path("bikes", "cbr600rr.yaml")
+    if not bike.exists():
+        pytest.skip("no CBR600RR bike file")
+    forces = BikeForces.from_file(bike)
+    ss = SensorSuite(ORIGIN, 0, bike_path=bike)
+    q2 = np.linspace(forces.rear.q2_full_bump_rad, forces.rear.q2_full_extension_rad, 40)
+    np.testing.assert_allclose(ss.rear_geom.stroke_mm(q2), forces.rear.sensor.sensor_mm_from_q2(q2), atol=1e-9)
+    travel = forces.front.spring.travel_m
+    q1 = np.linspace(0.0, travel, 20)
+    np.testing.assert_allclose(ss.fork_geom.stroke_mm(q1), fork_sensor_mm_from_q1(q1, travel), atol=1e-12)
+
+
 def test_steering_damper_geometry():
     g = SteeringDamperGeometry(65.0, 260.0)
     d = np.radians(np.linspace(-27, 27, 55))

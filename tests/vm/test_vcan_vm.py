@@ -264,3 +264,20 @@ def test_alive_counter_jump_and_bad_crc_are_caught(bus_record, ri):
     _edit_candump(bus_record, ri, corrupt)
     ok, detail = ri.check_crc(bus_record)
     assert not ok and "1 of 9 bad" in detail
+
+
+def test_payload_falls_back_to_the_synthetic_log_when_simulate_runs_too_long(tmp_path, ri, monkeypatch):
+    """The host simulates a whole scenario to keep its first seconds: a bound keeps CI's time bounded."""
+    real_run = subprocess.run
+
+    def run(cmd, *args, **kwargs):
+        if "simulate" in cmd:
+            assert kwargs.get("timeout") == ri.PAYLOAD_SIM_TIMEOUT_S
+            raise subprocess.TimeoutExpired(cmd, kwargs["timeout"])
+        return real_run(cmd, *args, **kwargs)
+
+    monkeypatch.setattr(ri, "has_simulate", lambda: True)
+    monkeypatch.setattr(ri.subprocess, "run", run)
+    how = ri.make_payload(tmp_path, 0.05)
+    assert how.startswith("observer.io.synthetic.synthetic_log")
+    assert (tmp_path / ri.CSV_NAME).is_file() and (tmp_path / ri.EXPECTED_NAME).stat().st_size > 0

@@ -21,6 +21,12 @@ used either: the channel holds its last good value, is not fresh, and FLAG_OUT_O
 (the bad value is in the event log). So a non-fresh channel always holds its previous value. Unknown IDs, wrong DLC, decode errors and values
 outside channels.yaml ranges are counted (``AssemblyCounters``) and reported through ``on_event``;
 none of them stops the assembler.
+
+Speed (the 800 Hz path, five or six frames a tick): frames are dispatched by ID through one dict
+of per-frame entries; a frame is decoded by its codec's generated struct decoder
+(observer/io/dbc.py) and filed by a generated range-check-and-store function (``_compile_store``);
+values are kept in a Python list and freshness as an int bit mask (bit j = channel j), turned into
+the Sample's numpy arrays once per tick (the bool array from a small cache by mask).
 """
 from __future__ import annotations
 
@@ -33,6 +39,7 @@ import numpy as np
 
 from observer.api import (FLAG_LATE_FRAME, FLAG_MISSING_FRAME, FLAG_OUT_OF_RANGE, FLAG_TICK_GAP,
                           Sample)
+from observer.io.codegen import compile_function, literal
 from observer.io.layout import LoggerLayout
 
 _TIME_WRAP_S = (1 << 32) * 1e-5  # logger_time_s is uint32 at 10 us
@@ -68,6 +75,50 @@ class AssemblyCounters:
 EventSink = Callable[[str, str], None]  # (kind, message)
 
 
+_TICK, _SLOW, _FAST = 0, 1, 2
+_FRESH_CACHE_MAX = 4096   # distinct fresh masks kept as ready bool arrays (a clean log uses a handful)
+
+
+class _Frame:
+    """Per frame ID: what the assembler needs to file it, resolved once."""
+
+    __slots__ = ("codec", "kind", "length", "extended", "decode", "store", "mask", "bit", "name")
+
+    def __init__(self, codec, kind: int, store, mask: int, bit: int):
+        self.codec = codec
+        self.kind = kind
+        self.length = codec.length
+        self.extended = codec.is_extended
+        self.decode = codec.decode
+        self.store = store
+        self.mask = mask       # fresh bits of this frame's channels
+        self.bit = bit         # fast frames: bit in the tick's received mask
+        self.name = codec.name
+
+
+def _compile_store(name: str, positions: tuple[int, ...], lo: list[float], hi: list[float]):
+    """store(decoded, vals) -> (good_bits, bad): file decoded values into vals at positions.
+
+    A value inside [lo, hi] (channels.yaml) is stored and its bit set in good_bits; any other
+    value (NaN included) is not stored and listed in bad as (position, value).
+    """
+    n = len(positions)
+    lines = ["def store(v, vals):", f"    {', '.join(f'x{k}' for k in range(n))}, = v",
+             "    good = 0", "    bad = None"]
+    for k, j in enumerate(positions):
+        lines += [f"    if {literal(float(lo[j]))} <= x{k} <= {literal(float(hi[j]))}:",
+                  f"        vals[{j}] = x{k}",
+                  f"        good |= {1 << j}",
+                  "    else:",
+                  "        if bad is None:",
+                  "            bad = []",
+                  f"        bad.append(({j}, x{k}))"]
+    lines.append("    return good, bad")
+    fn = compile_function("store", "\n".join(lines) + "\n", {})
+    fn.__doc__ = f"{name}: range-check and file decoded values (generated)."
+    return fn
+
+
 class TickAssembler:
     """Frames in, Samples out. Feed ``push(msg)``; call ``poll(now)`` when idle; ``flush()`` at the end."""
 
@@ -82,18 +133,26 @@ class TickAssembler:
         self.on_event = on_event or (lambda kind, text: None)
         self.index = ch.index
         n = len(ch)
-        self.values = np.full(n, np.nan)
-        self.lo = np.array([c.min for c in ch.channels])
-        self.hi = np.array([c.max for c in ch.channels])
+        self._n = n
+        self._vals: list[float] = [math.nan] * n         # held values, channels.yaml order
+        self.lo = [float(c.min) for c in ch.channels]
+        self.hi = [float(c.max) for c in ch.channels]
         self.names = ch.names
         self.counters = AssemblyCounters()
         self._tick_id = layout.tick.frame_id
-        self._fast_bit = {c.frame_id: 1 << i for i, c in enumerate(layout.fast)}
         self._all_fast = (1 << len(layout.fast)) - 1
-        self._slow_ids = {c.frame_id for c in layout.slow}
-        self._codec = layout.codec.by_id
-        self._chan = {fid: list(idx) for fid, idx in layout.channel_index.items()}
-        self._pending_fresh = np.zeros(n, dtype=bool)  # slow channels received between ticks
+        self._frames: dict[int, _Frame] = {layout.tick.frame_id: _Frame(layout.tick, _TICK, None, 0, 0)}
+        fast_bit = {c.frame_id: 1 << i for i, c in enumerate(layout.fast)}
+        for c in layout.fast + layout.slow:
+            pos = tuple(layout.channel_index[c.frame_id])
+            mask = sum(1 << j for j in pos)
+            kind = _FAST if c.frame_id in fast_bit else _SLOW
+            self._frames[c.frame_id] = _Frame(c, kind, _compile_store(c.name, pos, self.lo, self.hi), mask,
+                                              fast_bit.get(c.frame_id, 0))
+        self._fast = tuple(self._frames[c.frame_id] for c in layout.fast)
+        self._fresh_cache: dict[int, np.ndarray] = {}
+        self._bits = 0              # fresh mask of the open tick
+        self._pending_bits = 0      # slow channels received between ticks (fresh in the next tick)
         self._open = False
         self._oor = False
         self._pending_oor = False
@@ -102,6 +161,11 @@ class TickAssembler:
         self._wrap = 0.0
         self._last_raw_time: float | None = None
         self._last_rx: float = -math.inf
+
+    @property
+    def values(self) -> np.ndarray:
+        """Current held value of every channel (a copy; channels.yaml order)."""
+        return np.array(self._vals)
 
     # ------------------------------------------------------------------------------------------
     def push(self, msg: can.Message) -> list[Sample]:
@@ -113,53 +177,68 @@ class TickAssembler:
             self.on_event("error_frame", f"error frame at t={msg.timestamp:.6f}")
             return []
         fid = msg.arbitration_id
-        codec = self._codec.get(fid) if not msg.is_remote_frame else None
-        if codec is None or msg.is_extended_id != codec.is_extended:
+        fr = self._frames.get(fid)
+        if fr is None or msg.is_remote_frame or msg.is_extended_id != fr.extended:
             if fid in self.ignore_ids:
                 c.ignored += 1
             else:
                 c.unknown_id += 1
                 self.on_event("unknown_id", f"unknown frame ID 0x{fid:X} (DLC {msg.dlc}) at t={msg.timestamp:.6f}")
             return []
-        if msg.dlc != codec.length or len(msg.data) != codec.length:
+        data = msg.data
+        if msg.dlc != fr.length or len(data) != fr.length:
             c.wrong_dlc += 1
-            self.on_event("wrong_dlc", f"{codec.name} (0x{fid:X}): DLC {len(msg.data)}, DBC says {codec.length}")
+            self.on_event("wrong_dlc", f"{fr.name} (0x{fid:X}): DLC {len(data)}, DBC says {fr.length}")
             return []
         try:
-            decoded = codec.decode(bytes(msg.data))
+            decoded = fr.decode(data)
         except Exception as exc:  # a codec failure must never stop the daemon
             c.decode_errors += 1
-            self.on_event("decode_error", f"{codec.name} (0x{fid:X}): {exc}")
+            self.on_event("decode_error", f"{fr.name} (0x{fid:X}): {exc}")
             return []
         ts = msg.timestamp
         out: list[Sample] = []
-        if self._open and ts - self._last_rx > self.idle_close and fid != self._tick_id:
-            out.extend(self._close())
+        kind = fr.kind
+        if self._open and ts - self._last_rx > self.idle_close and kind != _TICK:
+            out = self._close()
         self._last_rx = ts
-        if fid == self._tick_id:
+        if kind == _FAST:
+            bit = fr.bit
+            if not self._open or self._received & bit:
+                c.late_frames += 1
+                why = "its tick was already closed" if not self._open else "it arrived twice in one tick"
+                self.on_event("late_frame", f"{fr.name} (0x{fid:X}) at t={ts:.6f} dropped: {why}")
+                return out
+            if ts - self._tick_ts > self.late_after:
+                self._flags |= FLAG_LATE_FRAME
+                c.late_frames += 1
+                self.on_event("late_frame", f"{fr.name} (0x{fid:X}) {1e3 * (ts - self._tick_ts):.3f} ms after its tick")
+            self._received |= bit
+            good, bad = fr.store(decoded, self._vals)
+            self._bits = (self._bits & ~fr.mask) | good
+            if bad is not None:
+                self._out_of_range(fr, fid, bad)
+            if self._received == self._all_fast:
+                if out:
+                    out.extend(self._close())
+                    return out
+                return self._close()
+            return out
+        if kind == _TICK:
             if self._open:
-                out.extend(self._close())
+                out = out + self._close()
             self._open_tick(decoded[0], ts)
             return out
-        if fid in self._slow_ids:
-            self._store(fid, codec, decoded, self._fresh if self._open else self._pending_fresh)
-            if self._open and ts - self._tick_ts > self.late_after:
+        # slow frame: fresh in the open tick, or in the next one if between ticks
+        good, bad = fr.store(decoded, self._vals)
+        if self._open:
+            self._bits = (self._bits & ~fr.mask) | good
+            if ts - self._tick_ts > self.late_after:
                 self._flags |= FLAG_LATE_FRAME
-            return out
-        bit = self._fast_bit[fid]
-        if not self._open or self._received & bit:
-            c.late_frames += 1
-            why = "its tick was already closed" if not self._open else "it arrived twice in one tick"
-            self.on_event("late_frame", f"{codec.name} (0x{fid:X}) at t={ts:.6f} dropped: {why}")
-            return out
-        if ts - self._tick_ts > self.late_after:
-            self._flags |= FLAG_LATE_FRAME
-            c.late_frames += 1
-            self.on_event("late_frame", f"{codec.name} (0x{fid:X}) {1e3 * (ts - self._tick_ts):.3f} ms after its tick")
-        self._received |= bit
-        self._store(fid, codec, decoded, self._fresh)
-        if self._received == self._all_fast:
-            out.extend(self._close())
+        else:
+            self._pending_bits = (self._pending_bits & ~fr.mask) | good
+        if bad is not None:
+            self._out_of_range(fr, fid, bad)
         return out
 
     def poll(self, now: float) -> list[Sample]:
@@ -173,24 +252,19 @@ class TickAssembler:
         return self._close() if self._open else []
 
     # ------------------------------------------------------------------------------------------
-    def _store(self, fid: int, codec, decoded, fresh: np.ndarray) -> None:
-        idx = self._chan[fid]
-        for j, v in zip(idx, decoded):
-            if self.lo[j] <= v <= self.hi[j]:
-                self.values[j] = v
-                fresh[j] = True
-            else:  # keep the held value: a non-fresh channel always holds its last good value
-                fresh[j] = False
-                if self._open:
-                    self._oor = True
-                else:
-                    self._pending_oor = True
-                c = self.counters
-                c.out_of_range += 1
-                name = self.names[j]
-                c.out_of_range_by_channel[name] = c.out_of_range_by_channel.get(name, 0) + 1
-                self.on_event("out_of_range", f"{name} = {v:.6g} outside [{self.lo[j]:g}, {self.hi[j]:g}] "
-                                              f"({codec.name} 0x{fid:X})")
+    def _out_of_range(self, fr: _Frame, fid: int, bad: list[tuple[int, float]]) -> None:
+        """Values outside channels.yaml ranges: not used (held), counted, reported."""
+        if self._open:
+            self._oor = True
+        else:
+            self._pending_oor = True
+        c = self.counters
+        for j, v in bad:
+            c.out_of_range += 1
+            name = self.names[j]
+            c.out_of_range_by_channel[name] = c.out_of_range_by_channel.get(name, 0) + 1
+            self.on_event("out_of_range", f"{name} = {v:.6g} outside [{self.lo[j]:g}, {self.hi[j]:g}] "
+                                          f"({fr.name} 0x{fid:X})")
 
     def _open_tick(self, raw_time: float, ts: float) -> None:
         if self._last_raw_time is not None and raw_time < self._last_raw_time - 0.5 * _TIME_WRAP_S:
@@ -219,15 +293,24 @@ class TickAssembler:
         self._flags = flags
         self._oor = self._pending_oor
         self._pending_oor = False
-        self._fresh = self._pending_fresh
-        self._pending_fresh = np.zeros(len(self.values), dtype=bool)
+        self._bits = self._pending_bits
+        self._pending_bits = 0
+
+    def _fresh_array(self, bits: int) -> np.ndarray:
+        """Bool array of a fresh mask (a copy of a cached one: the Sample may be kept or changed)."""
+        a = self._fresh_cache.get(bits)
+        if a is None:
+            a = np.array([(bits >> j) & 1 for j in range(self._n)], dtype=bool)
+            if len(self._fresh_cache) < _FRESH_CACHE_MAX:
+                self._fresh_cache[bits] = a
+        return a.copy()
 
     def _close(self) -> list[Sample]:
         self._open = False
         flags = self._flags
         if self._received != self._all_fast:
             flags |= FLAG_MISSING_FRAME
-            missing = [c.name for c in self.layout.fast if not self._received & self._fast_bit[c.frame_id]]
+            missing = [f.name for f in self._fast if not self._received & f.bit]
             self.counters.missing_frames += len(missing)
             self.on_event("missing_frame", f"tick t={self._t:.6f} s closed without {', '.join(missing)}")
         if self._oor:
@@ -236,4 +319,4 @@ class TickAssembler:
         self.counters.samples += 1
         if flags:
             self.counters.flagged_samples += 1
-        return [Sample(self._t, self._tick, self.values.copy(), self._fresh, flags, self.index)]
+        return [Sample(self._t, self._tick, np.array(self._vals), self._fresh_array(self._bits), flags, self.index)]

@@ -15,6 +15,12 @@ ends). A core exception is caught, counted, logged and sets fault_core_error. SI
 
 Clocks: tick assembly uses CAN receive timestamps (bus time); silence, status and latency use the
 local monotonic clock (time.perf_counter), which is what matters for real time.
+
+Speed (per 800 Hz tick, excluding the core step): output frames are encoded by generated
+struct code straight from the estimate dict (``FrameCodec.encode_mapping``) and sent as
+``WireMessage`` (cheap copy on python-can's virtual bus); the MCAP payloads are built from
+precomputed key tuples and encoded by orjson (observer/io/mcap_log.py). ``motobs bench --only io``
+reports the per-tick cost of each half of the in-process pipeline.
 """
 from __future__ import annotations
 
@@ -36,7 +42,8 @@ from observer.io.channels import load_channels
 from observer.io.dbc import DbcCodec, FrameCodec, cached_codec, crc8_j1850
 from observer.io.layout import LoggerLayout, build_layout
 from observer.io.mcap_log import (TOPIC_ESTIMATE, TOPIC_RAW, TOPIC_STATUS, TOPIC_TC_ABS, McapLogger,
-                                  json_schema)
+                                  json_schema, to_json)
+from observer.io.wire import WireMessage
 
 log = logging.getLogger("motobs.daemon")
 
@@ -160,8 +167,8 @@ class Daemon:
         self.stats = DaemonStats()
         self._keep = keep_latencies
         self.period = self.channels.period_s
-        # Output schedule: every message except status, by ticks per cycle.
-        self._outputs: list[tuple[FrameCodec, int, tuple[str, ...]]] = []
+        # Output schedule: every message except status, by ticks per cycle; [codec, every, last slot].
+        self._outputs: list[list] = []
         for c in self.out_codec.codecs:
             if c.name == STATUS_MESSAGE:
                 continue
@@ -169,8 +176,8 @@ class Daemon:
             if unknown:
                 raise ValueError(f"{cfg.observer_dbc}: {c.name} signals {unknown} are not estimate names")
             every = max(1, int(round(c.cycle_time_s / self.period)))
-            self._outputs.append((c, every, c.signal_names))
-        self._last_slot: dict[int, int] = {}
+            self._outputs.append([c, every, None])
+        self._estimate_keys = frozenset(ESTIMATE_NAMES)
         self.status_codec = self.out_codec[STATUS_MESSAGE]
         self._alive = 0
         self._bus_silent = False
@@ -187,15 +194,18 @@ class Daemon:
         if mcap_path is not None:
             self.mcap = McapLogger(mcap_path, chunk_size_bytes=cfg.mcap_chunk_size_bytes,
                                    flush_period_s=cfg.mcap_flush_period_s, compression=cfg.mcap_compression)
-            self.mcap.add_topic(TOPIC_RAW, json_schema("motobs.LoggerRaw", ("t_s", "tick", "flags", "fresh_mask")
-                                                       + self.channels.names, ("tick", "flags", "fresh_mask")))
-            self.mcap.add_topic(TOPIC_ESTIMATE, json_schema("motobs.Estimate", ("t_s", "tick", "step_us")
-                                                            + ESTIMATE_NAMES, ("tick",)))
-            self.mcap.add_topic(TOPIC_TC_ABS, json_schema("motobs.TcAbs", ("t_s", "tick") + TC_ABS_FIELDS, ("tick",)))
-            self.mcap.add_topic(TOPIC_STATUS, json_schema(
+            self._raw_keys = ("t_s", "tick", "flags", "fresh_mask") + self.channels.names
+            self._ch_raw = self.mcap.add_topic(TOPIC_RAW, json_schema("motobs.LoggerRaw", self._raw_keys,
+                                                                      ("tick", "flags", "fresh_mask")))
+            self._ch_estimate = self.mcap.add_topic(TOPIC_ESTIMATE, json_schema(
+                "motobs.Estimate", ("t_s", "tick", "step_us") + ESTIMATE_NAMES, ("tick",)))
+            self._ch_tc_abs = self.mcap.add_topic(TOPIC_TC_ABS, json_schema(
+                "motobs.TcAbs", ("t_s", "tick") + TC_ABS_FIELDS, ("tick",)))
+            self._ch_status = self.mcap.add_topic(TOPIC_STATUS, json_schema(
                 "motobs.Status", ("t_s", "alive_counter", "state", "faults") + FAULT_SIGNALS,
                 ("alive_counter", "state", "faults") + FAULT_SIGNALS))
         self._fresh_weights = 1 << np.arange(len(self.channels), dtype=np.int64)
+        self._fresh_masks: dict[bytes, int] = {}   # Sample.fresh bytes -> fresh_mask int (a few masks recur)
 
     # -- events -----------------------------------------------------------------------------
     _EVENT_FAULT = {"unknown_id": "fault_unknown_id", "wrong_dlc": "fault_wrong_dlc",
@@ -258,10 +268,12 @@ class Daemon:
             self._rlog("core_error", f"observer core failed at t={sample.t_s:.6f}: {exc!r}")
             est = {}
         step = time.perf_counter() - t0
-        self._max_step_us = max(self._max_step_us, step * 1e6)
-        for name in ESTIMATE_NAMES:
-            if name not in est:
-                est[name] = math.nan
+        if step * 1e6 > self._max_step_us:
+            self._max_step_us = step * 1e6
+        if not self._estimate_keys <= est.keys():
+            for name in ESTIMATE_NAMES:
+                if name not in est:
+                    est[name] = math.nan
         self._send_outputs(sample.tick, est)
         done = time.perf_counter()
         st.samples += 1
@@ -287,14 +299,15 @@ class Daemon:
             self._rlog("mcap_error", f"MCAP write failed: {exc!r}")
 
     def _send_outputs(self, tick: int, est: dict) -> None:
-        for codec, every, names in self._outputs:
-            slot = tick // every
-            if self._last_slot.get(codec.frame_id) == slot:
+        """Encode and send each output whose cycle slot (tick // ticks per cycle) advanced."""
+        for out in self._outputs:
+            slot = tick // out[1]
+            if out[2] == slot:
                 continue
-            self._last_slot[codec.frame_id] = slot
-            values = [_as_float(est[n]) for n in names]
+            out[2] = slot
+            codec = out[0]
             try:
-                data = codec.encode(values)
+                data = codec.encode_mapping(est)   # non-finite / non-numeric -> NaN -> SNA
             except ValueError as exc:
                 self._rlog("encode_error", str(exc))
                 continue
@@ -305,7 +318,7 @@ class Daemon:
             self.stats.frames_out += 1
             return
         try:
-            self._send(can.Message(arbitration_id=codec.frame_id, is_extended_id=codec.is_extended,
+            self._send(WireMessage(arbitration_id=codec.frame_id, is_extended_id=codec.is_extended,
                                    dlc=len(data), data=data))
             self.stats.frames_out += 1
         except can.CanError as exc:
@@ -349,22 +362,34 @@ class Daemon:
             rec["frames_out"] = self.stats.frames_out
             rec["core_errors"] = self.stats.core_errors
             rec["mcap_errors"] = self.stats.mcap_errors
-            self._mcap_guard(self.mcap.log, TOPIC_STATUS, t, rec)
+            self._mcap_guard(self.mcap.log_json, self._ch_status, t, to_json(rec))
         self._alive = (self._alive + 1) & 0xF
         self._fault_latch = 0
         self._max_step_us = 0.0
 
+    def _fresh_mask(self, fresh: np.ndarray) -> int:
+        key = fresh.tobytes()
+        mask = self._fresh_masks.get(key)
+        if mask is None:
+            mask = int(self._fresh_weights[fresh].sum())
+            if len(self._fresh_masks) < 4096:
+                self._fresh_masks[key] = mask
+        return mask
+
     def _log_sample(self, sample: Sample, est: dict, step: float) -> None:
+        """/logger/raw, /observer/estimate, /observer/tc_abs for one sample (log time = sample time)."""
         m = self.mcap
-        raw = {"t_s": sample.t_s, "tick": sample.tick, "flags": sample.flags,
-               "fresh_mask": int(self._fresh_weights[sample.fresh].sum())}
-        raw.update(zip(self.channels.names, sample.values.tolist()))
-        m.log(TOPIC_RAW, sample.t_s, raw)
-        e = {"t_s": sample.t_s, "tick": sample.tick, "step_us": step * 1e6}
+        t, tick = sample.t_s, sample.tick
+        raw = dict(zip(self._raw_keys, (t, tick, sample.flags, self._fresh_mask(sample.fresh),
+                                        *sample.values.tolist())))
+        m.log_json(self._ch_raw, t, to_json(raw))
+        e = {"t_s": t, "tick": tick, "step_us": step * 1e6}
         e.update(est)
-        m.log(TOPIC_ESTIMATE, sample.t_s, e)
-        m.log(TOPIC_TC_ABS, sample.t_s, {"t_s": sample.t_s, "tick": sample.tick,
-                                         **{k: est[k] for k in TC_ABS_FIELDS}})
+        m.log_json(self._ch_estimate, t, to_json(e))
+        tc = {"t_s": t, "tick": tick}
+        for k in TC_ABS_FIELDS:
+            tc[k] = est[k]
+        m.log_json(self._ch_tc_abs, t, to_json(tc))
 
     # -- loop -------------------------------------------------------------------------------
     def run(self, bus: can.BusABC, stop_event: threading.Event, *, max_duration_s: float | None = None,
@@ -391,7 +416,8 @@ class Daemon:
                     for s, e in self.process_message(msg, now):
                         if on_sample:
                             on_sample(s, e)
-                    results = self.poll(now)
+                    # poll(now) right after a frame: the bus is not silent, so only the status is due
+                    results = self.poll(now) if now >= self._next_status else ()
                 else:
                     # bus time now = last frame's timestamp + local time since it (any timestamp clock)
                     bus_now = None if self._last_msg_ts is None else self._last_msg_ts + (now - self._last_rx_wall)
@@ -441,14 +467,6 @@ class Daemon:
         if self.mcap is not None:
             d["mcap_messages"] = self.mcap.messages
         return d
-
-
-def _as_float(value) -> float:
-    try:
-        f = float(value)
-    except (TypeError, ValueError):
-        return math.nan
-    return f if math.isfinite(f) else math.nan
 
 
 def flag_names(flags: int) -> list[str]:

@@ -1,10 +1,12 @@
 """DBC databases (cantools) and a fast frame codec, CRC-8 and bus load.
 
-``load_dbc`` parses a DBC with cantools (strict). ``FrameCodec`` is built from a cantools message:
-for byte-aligned big-endian (Motorola) 8/16/32-bit signals, which is every fast frame of the
-thesis layout (ch. 6.3: four 16-bit channels per 8-byte frame), it packs and unpacks with ``struct``
-(about 1 us a frame); any other layout falls back to cantools. Tests check both paths against each
-other and against hand ``struct`` packing.
+``load_dbc`` parses a DBC with cantools (strict); cantools stays the database and the reference.
+``FrameCodec`` is built from a cantools message: for byte-aligned big-endian (Motorola) 8/16/32-bit
+signals, which is every fast frame of the thesis layout (ch. 6.3: four 16-bit channels per 8-byte
+frame), it packs and unpacks with ``struct`` through straight-line functions generated from the
+layout (observer/io/codegen.py; about 0.3 us a frame against 1.6 us for cantools); any other layout
+falls back to cantools. Tests check the generated, generic and cantools paths against each other on
+every frame and signal (in range, out of range, NaN/SNA) and against hand ``struct`` packing.
 
 Quantisation (what the 2D sensor interface does, 6.5.1): ``raw = round((value - offset) / scale)``,
 saturated to the DBC [min, max] range (an ADC saturates; it does not wrap), so
@@ -26,12 +28,13 @@ import struct
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
-from typing import Iterable, Sequence
+from typing import Callable, Iterable, Sequence
 
 import cantools
 import numpy as np
 
 from observer.config import repo_root
+from observer.io.codegen import compile_function, literal
 
 
 class DbcError(ValueError):
@@ -113,6 +116,11 @@ class FrameCodec:
         self._scale_t = tuple(float(x) for x in self._scale)
         self._offset_t = tuple(float(x) for x in self._offset)
         self._sna_any = any(s.sna is not None for s in specs)
+        # The hot paths: generated straight-line code for struct layouts, generic code otherwise.
+        self.decode = self._compile_decode() if self._struct is not None else self._decode_generic
+        self.encode = self._compile_encode() if self._struct is not None else self._encode_generic
+        self.encode_mapping = (self._compile_encode(from_mapping=True) if self._struct is not None
+                               else self._encode_mapping_generic)
 
     # -- layout -----------------------------------------------------------------------------
     def _struct_format(self, message) -> str | None:
@@ -180,11 +188,65 @@ class FrameCodec:
             sat = sat & ~nan
         return raw, sat
 
-    # -- single frame -----------------------------------------------------------------------
-    def encode(self, values: Sequence[float]) -> bytes:
+    # -- generated fast paths (struct layouts) -----------------------------------------------
+    def _compile_decode(self) -> Callable[[bytes], list[float]]:
+        """decode(data) for a struct layout: unpack, then raw * scale + offset per signal (SNA -> NaN)."""
+        n = len(self.signals)
+        raws = [f"r{j}" for j in range(n)]
+        terms = []
+        for j, spec in enumerate(self.signals):
+            term = f"r{j} * {literal(spec.scale)} + {literal(spec.offset)}"
+            if spec.sna is not None:
+                term = f"(_nan if r{j} == {literal(spec.sna)} else {term})"
+            terms.append(term)
+        src = (f"def decode(data):\n"
+               f"    {', '.join(raws)}, = _unpack(data)\n"
+               f"    return [{', '.join(terms)}]\n")
+        fn = compile_function("decode", src, {"_unpack": self._struct.unpack, "_nan": math.nan})
+        fn.__doc__ = f"{self.name}: payload -> physical values in signal order (generated)."
+        return fn
+
+    def _compile_encode(self, from_mapping: bool = False) -> Callable:
+        """encode(values) / encode_mapping(mapping) for a struct layout: quantise, saturate, NaN -> SNA.
+
+        encode_mapping reads each signal by name and, like the daemon, treats a value that is not a
+        finite number (None, a string, +-inf) as NaN.
+        """
+        lines = ["def encode(m):"] if from_mapping else ["def encode(values):"]
+        n = len(self.signals)
+        if not from_mapping:
+            lines.append(f"    {', '.join(f'v{j}' for j in range(n))}, = values")
+        for j, spec in enumerate(self.signals):
+            v, r = f"v{j}", f"r{j}"
+            if from_mapping:
+                lines.append(f"    {v} = m[{spec.name!r}]")
+                lines.append(f"    if {v}.__class__ is not float:")
+                lines.append(f"        {v} = _as_float({v})")
+                lines.append(f"    if -_inf < {v} < _inf:")
+            else:
+                lines.append(f"    if {v} == {v}:")
+            lines.append(f"        {r} = round(({v} - {literal(spec.offset)}) / {literal(spec.scale)})")
+            lines.append(f"        if {r} < {literal(spec.raw_lo)}:")
+            lines.append(f"            {r} = {literal(spec.raw_lo)}")
+            lines.append(f"        elif {r} > {literal(spec.raw_hi)}:")
+            lines.append(f"            {r} = {literal(spec.raw_hi)}")
+            lines.append("    else:")
+            if spec.sna is not None:
+                lines.append(f"        {r} = {literal(spec.sna)}")
+            else:
+                lines.append(f"        raise ValueError({self.name + '.' + spec.name + ': NaN cannot be encoded (signal has no SNA value)'!r})")
+        lines.append(f"    return _pack({', '.join(f'r{j}' for j in range(n))})")
+        fn = compile_function("encode", "\n".join(lines) + "\n",
+                              {"_pack": self._struct.pack, "_as_float": as_float, "_inf": math.inf})
+        fn.__doc__ = (f"{self.name}: {'mapping signal name -> value' if from_mapping else 'values in signal order'}"
+                      " -> payload (generated).")
+        return fn
+
+    # -- single frame (generic) -------------------------------------------------------------
+    def _encode_generic(self, values: Sequence[float]) -> bytes:
         """Physical values in signal order -> payload bytes (quantised, saturated; NaN -> SNA).
 
-        Scalar path (no numpy) because the daemon encodes a few frames every 1.25 ms.
+        ``encode`` is this (or, for struct layouts, generated code doing the same arithmetic).
         """
         raw = []
         for v, spec in zip(values, self.signals):
@@ -206,8 +268,15 @@ class FrameCodec:
     def encode_dict(self, values: dict[str, float]) -> bytes:
         return self.encode([values[n] for n in self.signal_names])
 
-    def decode(self, data: bytes) -> list[float]:
-        """Payload -> physical values in signal order (SNA -> NaN). len(data) must equal the DLC."""
+    def _encode_mapping_generic(self, m) -> bytes:
+        """Mapping signal name -> value; anything not a finite number (None, +-inf, text) counts as NaN."""
+        return self._encode_generic([as_float(m[n]) for n in self.signal_names])
+
+    def _decode_generic(self, data: bytes) -> list[float]:
+        """Payload -> physical values in signal order (SNA -> NaN). len(data) must equal the DLC.
+
+        ``decode`` is this (or, for struct layouts, generated code doing the same arithmetic).
+        """
         if self._struct is not None:
             raw = self._struct.unpack(data)
         else:
@@ -230,6 +299,15 @@ class FrameCodec:
                 arr[name] = raw[:, j]
             return arr.tobytes()
         return b"".join(self.pack_raw(row) for row in raw)
+
+
+def as_float(value) -> float:
+    """A float for an output value; NaN for anything not a finite number (sent as SNA on CAN)."""
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        return math.nan
+    return f if math.isfinite(f) else math.nan
 
 
 class DbcCodec:

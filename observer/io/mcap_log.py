@@ -11,6 +11,12 @@ Crash safety: the writer closes the open chunk every ``flush_period_s`` (and whe
 ``chunk_size_bytes``), so a killed process leaves a file whose completed chunks are readable with
 ``read_messages`` (a streaming reader that stops cleanly at the truncated tail). A clean ``close``
 writes the summary and footer (seekable, indexed file).
+
+Speed (the daemon logs about 3.1 messages per 800 Hz tick): JSON by orjson (about 1 us for a
+25-field object, NaN/Infinity written as null natively; the stdlib encoder took about 10 us), and
+the file by ``ChunkedMcapWriter`` (observer/io/mcap_writer.py: the mcap library's layout byte for
+byte, about 1 us a message instead of 6-8 us). ``log`` takes a dict; ``log_json`` takes an
+already encoded payload and a channel id from ``add_topic`` (the daemon's hot path).
 """
 from __future__ import annotations
 
@@ -22,18 +28,18 @@ import time
 from pathlib import Path
 from typing import Iterable, Iterator
 
+import orjson
 from mcap.exceptions import McapError
 from mcap.reader import StreamReader
 from mcap.records import Channel, Message
-from mcap.writer import CompressionType, Writer
+
+from observer.io.mcap_writer import COMPRESSIONS, ChunkedMcapWriter
 
 TOPIC_RAW = "/logger/raw"
 TOPIC_ESTIMATE = "/observer/estimate"
 TOPIC_TC_ABS = "/observer/tc_abs"
 TOPIC_STATUS = "/observer/status"
 TOPICS = (TOPIC_RAW, TOPIC_ESTIMATE, TOPIC_TC_ABS, TOPIC_STATUS)
-
-_COMPRESSION = {"zstd": CompressionType.ZSTD, "lz4": CompressionType.LZ4, "none": CompressionType.NONE}
 
 
 def json_schema(title: str, fields: Iterable[str], integer_fields: Iterable[str] = ()) -> dict:
@@ -48,9 +54,31 @@ def json_schema(title: str, fields: Iterable[str], integer_fields: Iterable[str]
 _NON_FINITE = re.compile(r"(?<=[:\[,])-?(?:NaN|Infinity)(?=[,\]}])")
 
 
+_NS_END = 1 << 64                              # MCAP times are u64 nanoseconds
+_ORJSON_OPTIONS = orjson.OPT_SERIALIZE_NUMPY   # numpy scalars and arrays as numbers / lists
+
+
+def _numpy_default(obj):
+    """orjson fallback for numpy scalars it does not take natively (e.g. np.bool_, np.float16)."""
+    if hasattr(obj, "item"):
+        return obj.item()
+    raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
+
+
 def to_json(payload: dict) -> bytes:
-    """Compact JSON with non-finite numbers as null (one pass of the fast C encoder)."""
-    text = json.dumps(payload, separators=(",", ":"))
+    """Compact JSON with non-finite numbers as null.
+
+    orjson writes NaN and +-Infinity as null itself; anything it refuses (e.g. an int beyond 64
+    bits) goes through the stdlib encoder, whose bare NaN/Infinity tokens become null here.
+    """
+    try:
+        return orjson.dumps(payload, default=_numpy_default, option=_ORJSON_OPTIONS)
+    except (TypeError, orjson.JSONEncodeError):
+        return _to_json_stdlib(payload)
+
+
+def _to_json_stdlib(payload: dict) -> bytes:
+    text = json.dumps(payload, separators=(",", ":"), default=_numpy_default)
     if "NaN" in text or "Infinity" in text:
         text = _NON_FINITE.sub("null", text)
     return text.encode()
@@ -61,39 +89,50 @@ class McapLogger:
 
     def __init__(self, path: str | Path, *, chunk_size_bytes: int = 262144, flush_period_s: float = 0.5,
                  compression: str = "zstd", profile: str = "motobs"):
-        if compression not in _COMPRESSION:
-            raise ValueError(f"mcap compression must be one of {', '.join(_COMPRESSION)}, got {compression!r}")
+        if compression not in COMPRESSIONS:
+            raise ValueError(f"mcap compression must be one of {', '.join(COMPRESSIONS)}, got {compression!r}")
         self.path = Path(path)
         self._fh = open(self.path, "wb")
-        self._writer = Writer(self._fh, chunk_size=chunk_size_bytes, compression=_COMPRESSION[compression])
+        self._writer = ChunkedMcapWriter(self._fh, chunk_size=chunk_size_bytes, compression=compression)
         self._writer.start(profile=profile, library="motobs")
         self._channels: dict[str, int] = {}
-        self._seq: dict[str, int] = {}
+        self._topics: dict[int, str] = {}
+        self._seq: dict[int, int] = {}       # channel id -> next sequence number
         self._flush_period = flush_period_s
         self._last_flush = time.monotonic()
         self.messages = 0
         self.closed = False
 
-    def add_topic(self, topic: str, schema: dict) -> None:
+    def add_topic(self, topic: str, schema: dict) -> int:
+        """Register a JSON channel with its JSON schema; returns the channel id for ``log_json``."""
         sid = self._writer.register_schema(name=schema.get("title", topic), encoding="jsonschema",
                                            data=json.dumps(schema).encode())
-        self._channels[topic] = self._writer.register_channel(topic=topic, message_encoding="json",
-                                                              schema_id=sid)
-        self._seq[topic] = 0
+        cid = self._writer.register_channel(topic=topic, message_encoding="json", schema_id=sid)
+        self._channels[topic] = cid
+        self._topics[cid] = topic
+        self._seq[cid] = 0
+        return cid
+
+    def channel_id(self, topic: str) -> int:
+        return self._channels[topic]
 
     def log(self, topic: str, t_s: float, payload: dict) -> None:
+        """Log a dict as JSON at log time = publish time = t_s (s, >= 0)."""
+        self.log_json(self._channels[topic], t_s, to_json(payload))
+
+    def log_json(self, channel_id: int, t_s: float, data: bytes) -> None:
+        """Log an encoded JSON payload on a channel of ``add_topic`` at t_s (s, >= 0)."""
         if self.closed:
             return
-        ns = int(round(t_s * 1e9))
-        if not 0 <= ns < 1 << 64:  # check first: a failed add_message would leave a corrupt chunk
-            raise ValueError(f"{self.path}: {topic}: log time {t_s!r} s is outside the MCAP range (>= 0)")
-        data = to_json(payload)
-        seq = self._seq[topic]
-        self._seq[topic] = seq + 1
-        self._writer.add_message(self._channels[topic], log_time=ns, data=data, publish_time=ns, sequence=seq)
+        ns = round(t_s * 1e9)      # an int (ValueError/OverflowError for NaN/inf)
+        if not 0 <= ns < _NS_END:  # check first: a failed add_message would leave a corrupt chunk
+            raise ValueError(f"{self.path}: {self._topics[channel_id]}: log time {t_s!r} s is outside the "
+                             "MCAP range (>= 0)")
+        seq = self._seq[channel_id]
+        self._seq[channel_id] = seq + 1
+        self._writer.add_message(channel_id, ns, data, ns, seq)
         self.messages += 1
-        now = time.monotonic()
-        if now - self._last_flush >= self._flush_period:
+        if time.monotonic() - self._last_flush >= self._flush_period:
             self.flush()
 
     def flush(self) -> None:

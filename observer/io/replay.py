@@ -26,6 +26,7 @@ import numpy as np
 from observer.io.csvlog import LogData
 from observer.io.dbc import frame_bits_worst_case
 from observer.io.layout import LoggerLayout, logger_layout
+from observer.io.wire import WireMessage
 
 
 @dataclass
@@ -151,8 +152,14 @@ def replay_to_bus(plan: ReplayPlan, bus: can.BusABC, *, speed: float | None = 1.
     """
     stats = ReplayStats()
     codecs = plan.layout.codec.by_id
-    bits = {fid: frame_bits_worst_case(c.length, c.is_extended) / bitrate for fid, c in codecs.items()}
+    wire = {fid: frame_bits_worst_case(c.length, c.is_extended) / bitrate for fid, c in codecs.items()}
     ext = {fid: c.is_extended for fid, c in codecs.items()}
+    tick_c = plan.layout.tick
+    tick_id, tick_len, tick_ext, tick_wire = tick_c.frame_id, tick_c.length, tick_c.is_extended, wire[tick_c.frame_id]
+    tick_blob = plan.tick_payloads
+    fast = [(fid, ext[fid], wire[fid], length, blob) for fid, length, blob in plan.fast_payloads]
+    slow = plan.slow_frames
+    send = bus.send
     t = plan.t_s
     if plan.n_ticks == 0:
         return stats
@@ -171,17 +178,33 @@ def replay_to_bus(plan: ReplayPlan, bus: can.BusABC, *, speed: float | None = 1.
         if burst_lock is not None:
             burst_lock.acquire()
         try:
+            # the frames of plan.frames(i), unrolled (this loop is half of an in-process pipeline's CPU)
             burst = time.time()
-            acc = 0.0
-            for fid, data in plan.frames(i):
-                msg = can.Message(timestamp=burst + acc, arbitration_id=fid, is_extended_id=ext[fid],
-                                  dlc=len(data), data=data)
-                acc += bits[fid]
+            sent = 0
+            try:
+                send(WireMessage(timestamp=burst, arbitration_id=tick_id, is_extended_id=tick_ext, dlc=tick_len,
+                                 data=tick_blob[i * tick_len:(i + 1) * tick_len]))
+                sent += 1
+            except can.CanError:
+                stats.send_errors += 1
+            acc = tick_wire
+            for fid, data in slow.get(i, ()):
                 try:
-                    bus.send(msg)
-                    stats.frames_sent += 1
+                    send(WireMessage(timestamp=burst + acc, arbitration_id=fid, is_extended_id=ext[fid],
+                                     dlc=len(data), data=data))
+                    sent += 1
                 except can.CanError:
                     stats.send_errors += 1
+                acc += wire[fid]
+            for fid, is_ext, w, length, blob in fast:
+                try:
+                    send(WireMessage(timestamp=burst + acc, arbitration_id=fid, is_extended_id=is_ext, dlc=length,
+                                     data=blob[i * length:(i + 1) * length]))
+                    sent += 1
+                except can.CanError:
+                    stats.send_errors += 1
+                acc += w
+            stats.frames_sent += sent
         finally:
             if burst_lock is not None:
                 burst_lock.release()

@@ -6,7 +6,7 @@ Per wheel, in the contact frame (ISO-W, forces on the tyre from the road; observ
     Fz = max(0, k_z q + c_z dq/dt)                   q = tyre deflection (q3 front, q4 rear), 4.3
     Fx = -C_kappa Fz v_sx / |v_x|                     v_sx: slip velocity of the wheel material point
     Fy_ss = -C_alpha Fz v_sy / |v_x| - C_gamma Fz gamma   at the contact, v_x: wheel-centre speed
-    sigma dFy/dt = |v_x| (Fy_ss - Fy)                 relaxation length sigma (5.x); sigma = 0: Fy = Fy_ss
+    sigma dFy/dt = |v_x| (Fy_ss - Fy)                 relaxation length sigma (5.2.16); sigma = 0: Fy = Fy_ss
 
 Stiffnesses per unit load (C_alpha/Fz etc.), gamma = camber about +x (top to the right), so camber
 thrust points to the side the wheel leans to. As C -> infinity and sigma -> 0 the slip velocities vanish:

@@ -14,7 +14,7 @@ TYP_IN = np.array([296.6, 833.7, 1149.6, 1011.5, 832.5, 1526.9, 6.1, 330.9, 1225
 # about the reference, ~125 mm at the axle) travel and 0-20 mm tyre deflection, at up to twice the Table
 # 4.7/4.8 mean rates and inputs (measured: 1.5 %, 0.43 mrad, 0.86 mm):
 # - du/dt: 3 % of the RMS |du/dt| of each coordinate: well below the uncertainty of the tyre forces that
-#   drive it (the thesis tuned pDy1 by 15 %, 5.x), so the scheduling is not the accuracy limit;
+#   drive it (the thesis tuned pDy1 by 15 %, 1.45 -> 1.671, 5.4.1), so the scheduling is not the accuracy limit;
 # - frame pitch: 1 mrad (0.06 deg, 1.4 mm at the front axle over the wheelbase);
 # - main-frame CoM height: 2 mm (a fifth of a typical static tyre deflection).
 BOUND_UDOT_REL, BOUND_PITCH_RAD, BOUND_HEIGHT_M = 0.03, 1e-3, 2e-3

@@ -40,23 +40,23 @@ wheel_front:                   # Hall sensor on the six front disc bolts (6.6.5)
   tooth_angle_error_deg_rms: 0.05   # estimate: bolt-circle spacing error (fixed pattern per seed)
 wheel_rear:                    # Hall sensor on the four rear disc bolts (6.6.6)
   pulses_per_rev: 4
-  debounce_s: 0.0005
-  zero_timeout_s: 0.5
-  timer_resolution_s: 1.0e-6
-  tooth_angle_error_deg_rms: 0.05
+  debounce_s: 0.0005           # as wheel_front (estimate; 4 pulses at 300 rad/s: 5.2 ms period)
+  zero_timeout_s: 0.5          # as wheel_front (estimate: 0.8 m/s rear)
+  timer_resolution_s: 1.0e-6   # as wheel_front (estimate)
+  tooth_angle_error_deg_rms: 0.05   # as wheel_front (estimate)
 engine_speed:                  # inductive sensor on the 12-tooth crank trigger wheel (6.6.1)
   pulses_per_rev: 12
-  debounce_s: 0.0001
-  zero_timeout_s: 0.2
-  timer_resolution_s: 1.0e-6
+  debounce_s: 0.0001           # estimate, below the shortest period (12 teeth at 15,500 rpm: 0.32 ms)
+  zero_timeout_s: 0.2          # estimate: rpm reads 0 below ~25 rpm (engine stopped)
+  timer_resolution_s: 1.0e-6   # estimate, as the wheel channels
   tooth_angle_error_deg_rms: 0.0    # machined trigger wheel, "oriented accurately" (6.6.1)
 output_shaft:                  # speedometer Hall sensor reading the 6th gear wheel (6.1)
   pulses_per_rev: 28           # the driven 6th gear on the output shaft has 28 teeth (Table 6.1);
                                # assumption: the thesis says the sensor reads "the 6th gear wheel"
-  debounce_s: 0.0001
-  zero_timeout_s: 0.5
-  timer_resolution_s: 1.0e-6
-  tooth_angle_error_deg_rms: 0.0
+  debounce_s: 0.0001           # estimate, below the shortest period (28 teeth, 6th at 15,500 rpm: 0.32 ms)
+  zero_timeout_s: 0.5          # estimate, as the wheel channels
+  timer_resolution_s: 1.0e-6   # estimate, as the wheel channels
+  tooth_angle_error_deg_rms: 0.0    # machined gear teeth
 
 throttle:                      # rotary potentiometer on the throttle body, logger analogue input (6.6.2)
   digits_closed: 6200          # estimate: pot output at closed throttle (~0.47 V of 5 V)
@@ -87,7 +87,7 @@ steering:                      # 75 mm potentiometer on the steering damper (6.6
 brake_front:                   # 0-100 bar pressure sensor (6.6.10)
   full_scale_bar: 100.0        # multiplier 100/(2^16 - 1), offset 0 (6.6.10)
 brake_rear:
-  full_scale_bar: 100.0
+  full_scale_bar: 100.0        # as the front sensor (6.6.10)
 
 gps:                           # logger on-board GPS, antenna on the tail unit (6.6.12, Fig. 6.26)
   rate_hz: 10.0                # channels.yaml
@@ -95,11 +95,11 @@ gps:                           # logger on-board GPS, antenna on the tail unit (
   antenna_a_m: [-0.35, 0.0, 0.95]   # estimate: tail unit, behind the rear axle line, ~0.95 m high
   position_noise_m: 0.4        # estimate: white part of the horizontal error, 1 sigma per axis
   position_walk_m: 0.8         # estimate: slowly varying part (first-order Markov, 1 sigma per axis)
-  position_walk_tau_s: 30.0
+  position_walk_tau_s: 30.0    # estimate: correlation time of the slowly varying part
   speed_noise_mps: 0.08        # estimate: Doppler speed noise, 1 sigma
 gear_assistant:                # 2D "gear speed assistant": calculated gear channel (6.6.3)
   speed_source: gps            # vehicle speed from GPS speed (6.6.3)
   rear_rolling_radius_m: 0.316 # the assistant's speed-to-wheel conversion: the effective rolling radius
                                # from the thesis's Ks_r = -10.02 = -1/R^2 (4.5.5), as the bike file
   tolerance: 0.06              # a gear is recognised within +-6 % of its rpm/speed ratio (estimate)
-  min_speed_mps: 3.0
+  min_speed_mps: 3.0           # estimate: below this the rpm/speed ratio is too noisy to name a gear

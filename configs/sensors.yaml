@@ -41,7 +41,7 @@ wheel_front:                   # Hall sensor on the six front disc bolts (6.6.5)
 wheel_rear:                    # Hall sensor on the four rear disc bolts (6.6.6)
   pulses_per_rev: 4
   debounce_s: 0.0005           # as wheel_front (estimate; 4 pulses at 300 rad/s: 5.2 ms period)
-  zero_timeout_s: 0.5          # as wheel_front (estimate: 0.8 m/s rear)
+  zero_timeout_s: 0.5          # as wheel_front (estimate: 1.0 m/s rear)
   timer_resolution_s: 1.0e-6   # as wheel_front (estimate)
   tooth_angle_error_deg_rms: 0.05   # as wheel_front (estimate)
 engine_speed:                  # inductive sensor on the 12-tooth crank trigger wheel (6.6.1)
@@ -53,7 +53,7 @@ engine_speed:                  # inductive sensor on the 12-tooth crank trigger 
 output_shaft:                  # speedometer Hall sensor reading the 6th gear wheel (6.1)
   pulses_per_rev: 28           # the driven 6th gear on the output shaft has 28 teeth (Table 6.1);
                                # assumption: the thesis says the sensor reads "the 6th gear wheel"
-  debounce_s: 0.0001           # estimate, below the shortest period (28 teeth, 6th at 15,500 rpm: 0.32 ms)
+  debounce_s: 0.0001           # estimate, below the shortest period (28 teeth, 6th at 15,500 rpm: 0.34 ms)
   zero_timeout_s: 0.5          # estimate, as the wheel channels
   timer_resolution_s: 1.0e-6   # estimate, as the wheel channels
   tooth_angle_error_deg_rms: 0.0    # machined gear teeth

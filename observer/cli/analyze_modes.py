@@ -29,7 +29,8 @@ def register(sub) -> None:
     p.add_argument("--tyre-law", choices=("auto", "mf62", "linear"), default="auto",
                    help="tyre force law: MF 6.2 from the bike's .tir files (auto when both are given) or "
                         "the linear slip-stiffness tyre of the bike file")
-    p.add_argument("--json", required=True, metavar="OUT.json")
+    p.add_argument("--json", required=True, metavar="OUT.json",
+                   help="modes per speed: eigenvalues, named modes, frequency, damping, steady state")
     p.add_argument("--plot", metavar="OUT.png", help="root-locus plot of the named modes")
     p.add_argument("--max-abs", type=float, default=None,
                    help="list only eigenvalues with |lambda| below this (1/s); default: all")

@@ -6,9 +6,11 @@ roll:
   roll_filter_tau_s: 0.15        # [T] 7.4.2 first-order low pass after the limiter
   roll_kp_nm_per_rad: 1200.0     # [E] PID on roll error -> steering torque. configs/rider.yaml's untuned
   roll_ki_nm_per_rad_s: 1200.0   #     60 / 5 / 12 lets the 0 -> 50 deg step at 20 m/s lag 20 deg behind the
-  roll_kd_nm_per_radps: 180.0    #     set-point and fall over; these follow the shaped set-point (thesis Fig.
-                                 #     7.11: counter-steer at 0.2 s, reversal at 0.56 s) with a 3-4 deg overshoot
-                                 #     and are stable with the steering damper (2000 / 1500 / 250 rings at 17 Hz)
+  roll_kd_nm_per_radps: 100.0    #     set-point and fall over; these follow the shaped set-point (thesis Fig.
+                                 #     7.11: counter-steer at 0.2 s, steer reversal at 0.56 s) with a 4 deg
+                                 #     overshoot. Kd 180 closes a growing ~10 Hz steer/roll oscillation through
+                                 #     the roll-rate term at 50 deg (the bike alone is stable there: wobble zeta
+                                 #     0.03, motobs analyze rootlocus); 100 leaves < 0.2 N m of ripple
   steer_torque_limit_nm: 120.0   # [E] a strong rider's push on the bars (0.35 m half-bar, ~340 N)
   update_rate_hz: 800.0          # [T] 4.9: the model's rate (the thesis's test functions run in the model)
 speed:

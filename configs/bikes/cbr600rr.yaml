@@ -16,45 +16,53 @@
 # Frwz 1526.9 N are 43 % front; the mean drag 330.9 N (Table 4.8) acting ~0.7 m up unloads the front by
 # ~165 N over a lap whose mean acceleration is zero, giving ~49-50 % static], i.e. 1311.1 N / 1337.6 N.
 # The suspension preloads below are set so that this pose is the static equilibrium
+# Tyre radial stiffness from the thesis (Tables 4.7 and 4.8: lap-mean |Fz| / lap-mean |q| = 1149.6 N / 5 mm
+# front, 1526.9 N / 8 mm rear, i.e. ~230 and ~191 kN/m for Fz = k q; Sharp's 130 / 141 kN/m gave wheel hop at
+# 12 Hz against the thesis's 17.4 Hz, 7.8). The bike (frame, suspension, sag, preloads) is unchanged by it: it
+# sits 2.5 mm higher at the rear axle and 4.4 mm at the front, so the whole layout below (every frame-fixed
+# point, centre of mass and the caster) is the Sharp-stiffness layout rotated nose-up by 1.368 mrad about the
+# rear axle and lifted 2.483 mm (frame axes = level in this pose; inertia tensors not re-rotated: 1.4 mrad
+# changes ixz by < 0.01 kg m^2). Mechanical trail 97.4 mm ([H] 95 mm at the softer tyres' ride height).
 # (tests/forces/test_static_state.py checks wheel loads, sag and pitch).
 name: cbr600rr
 environment:
   gravity_mps2: 9.81                 # [T] 4.10 (g is u_in[20])
 reference_pose:
-  tyre_defl_front_m: 0.010085        # static load 1311.1 N / 130 kN/m (tyres.front)
-  tyre_defl_rear_m: 0.009486         # static load 1337.6 N / 141 kN/m (tyres.rear)
+  tyre_defl_front_m: 0.005700        # static load 1311.1 N / 230 kN/m (tyres.front)
+  tyre_defl_rear_m: 0.007003         # static load 1337.6 N / 191 kN/m (tyres.rear)
 geometry:
-  rear_axle: [0.0, 0.310914]         # [T] 5: unloaded radius 0.3204 m - static deflection 0.009486 m
-  swingarm_pivot_P: [0.579677, 0.389649]  # [E] swing-arm length 0.585 m ([H] press data for the 2003 RR's
+  rear_axle: [0.0, 0.313397]         # [T] 5: unloaded radius 0.3204 m - static deflection 0.007003 m
+  swingarm_pivot_P: [0.579569, 0.392925]  # [E] swing-arm length 0.585 m ([H] press data for the 2003 RR's
                                      # long swing-arm) at q2_ref = 0.135 rad ([T] Table 4.7: lap-mean q2 0.137 rad)
-  steering_axis_point_H: [1.151078, 0.75]  # on the axis through the ground 95 mm ahead of the front contact
-                                     # ([H] trail 95 mm), at the steering-head height of [S] (0.749 m)
-  caster_deg: 24.0                   # [H] 24.0 deg ([S] also 24.0)
-  front_axle: [1.390, 0.293115]      # [H] wheelbase 1.390 m; [T] radius 0.3032 - deflection 0.010085;
+  steering_axis_point_H: [1.150476, 0.754057]  # on the axis through the ground 95 mm ahead of the front contact
+                                     # ([H] trail 95 mm), at the steering-head height of [S] (0.749 m); then
+                                     # rotated with the layout (header): trail 97.4 mm
+  caster_deg: 24.0784                # [H] 24.0 deg ([S] also 24.0) + the 1.368 mrad layout rotation (header)
+  front_axle: [1.390023, 0.2975]     # [H] wheelbase 1.390 m; [T] radius 0.3032 - deflection 0.005700;
                                      # fork offset to the axis then 32.4 mm ([S] 26.6 mm)
-  front_axle_travel_limit_Q: [1.355427, 0.370766]  # axle at full compression: 0.085 m up the slide
+  front_axle_travel_limit_Q: [1.355344, 0.375103]  # axle at full compression: 0.085 m up the slide
                                      # (q1_ref = 0.120 travel [H] - 0.035 static sag [E: race sag 30-35 mm])
-  aero_centre_R: [0.75, 0.72]        # [E] the thesis fitted Cl and the centre of pressure (7.2) but does not
+  aero_centre_R: [0.74944, 0.723509] # [E] the thesis fitted Cl and the centre of pressure (7.2) but does not
                                      # publish them: mid-wheelbase, at the tucked rider's back/fairing height
-  imu: [1.25, 0.0, 0.86]             # [E] headlight/instrument bracket on the main frame ([T] 6.6.4)
+  imu: [1.249248, 0.0, 0.864192] # [E] headlight/instrument bracket on the main frame ([T] 6.6.4)
 bodies:
   main_frame_A:                      # frame, engine, fuel, bodywork and rider
     mass_kg: 219.6                   # [T] 4.5.5: 270 kg bike + rider, minus the five bodies below
-    com: [0.674947, 0.589644]        # x: sets 49.5 % static front load (header); z: [S] A height 0.5744 x 0.9858
+    com: [0.674565, 0.593050]        # x: sets 49.5 % static front load (header); z: [S] A height 0.5744 x 0.9858
                                      # + 0.0234 (the thesis's rear tyre is 23.4 mm larger in radius than [S])
     inertia: {ixx: 23.51, iyy: 36.42, izz: 18.33, ixz: 6.16}   # [S] A (frame + rider lower + upper body,
                                      # parallel axes) 21.898, 33.927, 17.079, 5.741 x 1.0735
   swingarm_B:
     mass_kg: 8.0                     # [S] (includes sprocket and caliper carrier as Sharp lumps them)
-    com: [0.206952, 0.339023]        # [S] fraction 0.643 of the way from pivot to axle, on the P-axle line
+    com: [0.206913, 0.341789]        # [S] fraction 0.643 of the way from pivot to axle, on the P-axle line
     inertia: {ixx: 0.02, iyy: 0.290, izz: 0.290, ixz: 0.0}     # [S] 0.02, 0.259, 0.259; iyy, izz x (0.585/0.5527)^2
   fork_lower_C:
     mass_kg: 6.5                     # [S] lower fork (sliders, calipers, axle)
-    com: [1.320855, 0.448417]        # [S] 0.17 m up the slide from the axle (Sharp: 0.169 m)
+    com: [1.320666, 0.452707]        # [S] 0.17 m up the slide from the axle (Sharp: 0.169 m)
     inertia: {ixx: 0.2653, iyy: 0.25, izz: 0.1247, ixz: 0.0780}  # [S] tensor in caster axes turned to ISO
   steering_F:
     mass_kg: 9.3                     # [S] upper fork, yokes, bars
-    com: [1.158378, 0.7828]          # [S] (+7.3 mm, +32.8 mm) from the steering head point
+    com: [1.157731, 0.786867]        # [S] (+7.3 mm, +32.8 mm) from the steering head point
     inertia: {ixx: 0.4388, iyy: 0.40, izz: 0.1912, ixz: 0.1375}  # [S] tensor in caster axes turned to ISO
   rear_wheel_D:
     mass_kg: 14.7                    # [S]
@@ -69,7 +77,7 @@ tyres:
     tir: ../tyres/dunlop_d211_front_tuned.tir   # [T] Table 5.5 tuned set (initial: dunlop_d211_front_initial.tir)
     radius_m: 0.3032                 # [T] 5: circumference 1905 mm
     crown_radius_m: 0.06             # [S] rc_FW (120/70 section, same as [S])
-    vertical_stiffness_npm: 130000.0 # [S] c_z_FW (= the .tir VERTICAL_STIFFNESS)
+    vertical_stiffness_npm: 230000.0 # [T] Tables 4.7/4.8: 1149.6 N / 0.005 m (header; [S] c_z_FW 130 kN/m)
     vertical_damping_nspm: 800.0     # [S] d_z_FW
     linear:                          # observer.model.linear_tyre (analysis only): slopes of the tuned .tir's
                                      # MF 6.2 (observer.tyre.mf62_scalar) at the static 1311 N, 20 m/s, zero slip
@@ -81,7 +89,7 @@ tyres:
     tir: ../tyres/dunlop_d211_rear_tuned.tir    # [T] tuned set (initial: dunlop_d211_rear_initial.tir)
     radius_m: 0.3204                 # [T] 5: circumference 2013 mm
     crown_radius_m: 0.09             # [S] rc_RW 0.095 for a 190/50, x 180/190 for the thesis's 180/55
-    vertical_stiffness_npm: 141000.0 # [S] c_z_RW (= the .tir VERTICAL_STIFFNESS)
+    vertical_stiffness_npm: 191000.0 # [T] Tables 4.7/4.8: 1526.9 N / 0.008 m (header; [S] c_z_RW 141 kN/m)
     vertical_damping_nspm: 800.0     # [S] d_z_RW
     linear:                          # as the front, at the static 1338 N
       cornering_stiffness_per_rad: 26.12
@@ -110,23 +118,27 @@ front_suspension:                    # [T] 4.5.1; both fork legs together; strok
     force_n:   [-1000.0, -480.0, -310.0, -190.0, -90.0, -45.0, 0.0, 75.0, 150.0, 300.0, 470.0, 720.0, 1400.0]
 
 rear_suspension:                     # [T] 4.5.1, 6.6.8 (Unit Pro-Link)
-  q2_full_extension_rad: 0.18696     # [H] 130 mm wheel travel: 30 mm static sag [E: race rider sag] above
-                                     # q2_ref on the 0.585 m arm -> full extension 0.18696, full bump -0.03636 rad
-  linkage:                           # [E] points relative to P, main-frame axes [x, z], at q2_ref. Honda does not
+  q2_full_extension_rad: 0.188328    # [H] 130 mm wheel travel: 30 mm static sag [E: race rider sag] above
+                                     # q2_ref on the 0.585 m arm -> full extension 0.18696, full bump -0.03636 rad;
+                                     # + 1.368 mrad: q2 is measured from the frame axes, rotated with the layout (header)
+  linkage:                           # [E] points relative to P, main-frame axes [x, z], at q2_ref (rotated 1.368 mrad
+                                     # with the layout, header). Honda does not
                                      # publish the linkage and Fig. 6.23 is missing: chosen (tools: least squares
                                      # over a rocker/tie-rod layout) for a typical Pro-Link progression, lever
                                      # ratio 0.395 at full extension -> 0.434 static -> 0.545 at full bump, shock
                                      # stroke 61.4 mm for 130 mm of wheel travel, 300 mm eye-to-eye at full extension
-    shock_top_S: [-0.1566, 0.1007]   # on the swing-arm (Unit Pro-Link: shock top on the arm)
-    rocker_pivot_R0: [-0.2494, -0.1190]   # on the swing-arm's lower bracket
-    rocker_tie_J: [-0.2515, -0.0767]      # rocker end of the tie rod
-    rocker_shock_K: [-0.3307, -0.1282]    # shock lower eye
-    tie_frame_T: [-0.0603, -0.1537]       # tie rod's frame end (206 mm rod)
+    shock_top_S: [-0.15674, 0.10049]   # on the swing-arm (Unit Pro-Link: shock top on the arm)
+    rocker_pivot_R0: [-0.24924, -0.11934]   # on the swing-arm's lower bracket
+    rocker_tie_J: [-0.25139, -0.07704]      # rocker end of the tie rod
+    rocker_shock_K: [-0.33052, -0.12865]    # shock lower eye
+    tie_frame_T: [-0.06009, -0.15378]       # tie rod's frame end (206 mm rod)
   spring:                            # at the shock; stroke = shock compression from full extension
     travel_m: 0.0614                 # shock stroke the linkage gives for the 130 mm wheel travel
     rate_npm: 95000.0                # [E] 9.5 N/mm race shock spring (wheel rate 95 kN/m x 0.434^2 = 17.9 kN/m)
-    preload_m: 0.0148                # static swing-arm torque 662.5 N m (rear load 1337.6 N) / dL/dq2 0.2539 m
-                                     # = 2609 N at the 12.64 mm static shock stroke: 2609 / 95000 - 0.01264
+    preload_m: 0.014835              # static swing-arm torque 662.5 N m (rear load 1337.6 N) / dL/dq2 0.2539 m
+                                     # = 2609 N at the 12.64 mm static shock stroke: 2609 / 95000 - 0.01264 = 0.014823;
+                                     # 0.014835 zeroes du2/dt of the full model at the reference pose (the layout
+                                     # rotation of the header moves 0.7 N of load to the rear)
     topout_rate_npm: 50000.0         # [E] internal top-out spring, last 5 mm of shock extension
     topout_length_m: 0.005
     bump_rate_npm: 300000.0          # [E] bump rubber over the last 11.4 mm of shock stroke ([T] Fig. 4.8)
@@ -154,7 +166,8 @@ drivetrain:                          # [T] Table 6.1 ("Drive | Driven" teeth), 6
   rolling_radius_rear_m: 0.31591     # [T] 4.5.5: Ks_r = -10.02 = -1/R^2
   chain:
     pitch_m: 0.015875                # [E] 525 chain, 5/8 in pitch (pitch radii 35.7 / 106.2 mm for 14 / 42 teeth)
-    gearbox_sprocket_centre_from_pivot: [0.065, 0.010]   # [E] countershaft 65 mm ahead of, 10 mm above P
+    gearbox_sprocket_centre_from_pivot: [0.06499, 0.01009]   # [E] countershaft 65 mm ahead of, 10 mm above P
+                                     # (frame axes, rotated 1.368 mrad with the layout, header)
 
 engine:                              # [T] 4.7; crankshaft torque
   wide_open:                         # [E] shape of a 599 cc four through Honda's 86 kW at 13,000 rpm [H] and a

@@ -93,12 +93,13 @@ def metrics(tr: dict) -> dict:
     after = t > STEP_TIME_S
     tail = t >= t[-1] - 0.5
     start = first_time(t, after & (steer > 1e-5))                 # counter-steer: steer to the left
-    peak = float(t[after][np.argmax(steer[after])])           # the steer changes direction (7.4.2)
+    peak = float(t[after][np.argmax(steer[after])])
+    # 7.4.2 "the steering angle changes direction" at 0.56 s: from counter-steer (left) to into the turn
     early = after & (t < STEP_TIME_S + 0.3)
     fy_early = fyf[early][np.argmax(np.abs(fyf[early]))]
     cross = first_time(t, (t > peak) & (steer < 0.0))
     return {"counter_steer_start_s": start, "steer_peak_s": peak, "steer_peak_deg": float(deg(steer.max())),
-            "steer_reversal_s": peak, "steer_zero_crossing_s": cross,
+            "steer_reversal_s": cross, "steer_zero_crossing_s": cross,
             "settled_steer_deg": float(deg(np.mean(steer[tail]))),
             "settled_steer_torque_nm": float(np.mean(torque[tail])),
             "settled_roll_deg": float(deg(np.mean(tr["roll_rad"][tail]))),

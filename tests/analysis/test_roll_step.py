@@ -15,7 +15,7 @@ def test_counter_steer_sequence(step):
     tr, m = step
     assert m["counter_steer_start_s"] == pytest.approx(0.2, abs=0.05)      # thesis: at 0.2 s, to the left
     assert m["steer_peak_deg"] > 0.2                                        # steer left first (ISO +)
-    assert 0.25 < m["steer_reversal_s"] < 0.7                               # thesis 0.56 s
+    assert m["steer_reversal_s"] == pytest.approx(0.56, abs=0.15)          # thesis 0.56 s: left -> right
     assert m["front_fy_initial_n"] > 0            # front Fy to the left at first (thesis frame: negative)
     assert m["front_fy_settled_n"] < -500         # then with the turn
 

@@ -146,8 +146,8 @@ def register(sub) -> None:
     p.add_argument("--v0", type=float, default=60.0, help="start speed, m/s")
     p.add_argument("--v-end", type=float, default=20.0, help="end speed, m/s")
     p.add_argument("--rate-hz", type=float, default=400.0, help="fixed RK4 rate")
-    p.add_argument("--json", metavar="OUT.json")
-    p.add_argument("--plot", metavar="OUT.png")
+    p.add_argument("--json", metavar="OUT.json", help="fit p, q, r beside the thesis's eq. 4.2, slips, duration")
+    p.add_argument("--plot", metavar="OUT.png", help="speed, deceleration vs the fit, suspension (Figs. 4.13, 7.1)")
     p.set_defaults(func=_cmd)
 
 

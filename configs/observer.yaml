@@ -58,16 +58,19 @@ steering_correction:
   # Estimates from the steering torque scale of ch. 7: a 0 -> 50 deg roll step at 20 m/s needs
   # a few N m steady and ~10-20 N m transient; a roll-rate error of 0.1 rad/s then asks for 2 N m,
   # a tenth of the transient, so the correction follows without dominating the rider input.
-  g1_nm_s_per_rad: 12.0
-  g2_nm_s_per_rad: 2.0
-  g3_nm_s_per_rad: 2.0
-  # Roll channel (C row 8): gain on the roll-error estimate (thesis_observer.steering): 1 deg -> 1 N m.
-  k_roll_nm_per_rad: 60.0
+  # Tuned on simulated laps (thesis_observer.steering scales all by speed / 25 m/s): the model must
+  # follow a rider who applies up to ~50 N m at 45 m/s, so the loop is much stiffer than the rider's
+  # own roll PID (configs/rider.yaml kp 60, kd 12); g2, g3 stay low (engine vibration, 4.12).
+  g1_nm_s_per_rad: 200.0
+  g2_nm_s_per_rad: 5.0
+  g3_nm_s_per_rad: 5.0
+  # Roll channel (C row 8): gain on the roll-error estimate E (thesis_observer.steering).
+  k_roll_nm_per_rad: 2500.0
   # Low-pass on e_y, e_z: 10 ms (16 Hz) keeps weave (<= 5.3 Hz) and wobble (~9-10 Hz, ch. 7) and
   # attenuates the engine lines (half order >= 25 Hz above 3,000 rpm; 211 Hz at 12,670 rpm).
   lowpass_tau_s: 0.010
-  # Rider steering torque range is of order +-50 N m; the correction never exceeds this.
-  max_torque_nm: 40.0
+  # Rider steering torque range: the simulated rider uses up to ~50 N m at 45 m/s; limit 100 N m.
+  max_torque_nm: 100.0
 
 rider_com:
   # a'_y = -k q9 (ISO): the thesis's surrogate a'_y = 1.9 q9 (4.6), fitted on the 'good' data.
@@ -129,14 +132,24 @@ thesis_observer:
   # A lost tick repeats the prediction; more than this many at once (a long bus dropout) are not
   # caught up, the model just continues (0.1 s).
   max_catch_up_ticks: 80
+  # Rows u5, u6 beyond the speed: after the KF has corrected v (and scaled the spins with it), what
+  # remains of a wheel's innovation is the model's slip error; each new pulse-sensor value moves the
+  # model's spin by this fraction of it (rear: ~56 new values/s at 30 m/s, so ~0.2 s time constant;
+  # the tyre's own slip dynamics are faster, so the correction only removes the slow error).
+  wheel_spin_gain: 0.1
   suspension_correction:
-    # Rows q1, q2 of C: steady-state Kalman gains for (q, u) of a random-acceleration model,
-    # process spectral density q_acc (the error of the model's suspension force balance: damper
-    # curves, friction), measurement sigma from `measurement` above. Estimate: 20 m^2/s^3 at the
-    # fork lets the correction follow a ~5 Hz wheel-hop error within a few cycles without passing the
-    # sensor's quantisation (16 bit) through; the swing-arm in rad (~0.6 m arm) likewise.
-    fork_accel_psd_m2ps3: 20.0
-    swingarm_accel_psd_rad2ps3: 60.0
+    # Rows q1, q2 of C: nu = measured - model stroke corrects (q, u) as a second-order observer
+    # (q += 2 zeta w dt nu, u += w^2 dt nu, w = 2 pi bandwidth). The bandwidth stays below the
+    # suspension modes (pitch and heave 1.5-3 Hz, wheel hop 10-15 Hz): a tight correction would
+    # make the model's suspension rigid and its sprung mass bounce on the tyres (found on simulated
+    # launches: rear tyre lifting at 5 Hz with 0.4/tick gains). So it removes slow errors (sag, preload,
+    # damper curves) and the model's own suspension carries the dynamics. Estimates.
+    bandwidth_hz: 0.5
+    damping_ratio: 1.0
+    # Innovation variance of the rows: sensor sigma (measurement, above) plus the model's own stroke
+    # error at this bandwidth (estimates, to be checked by the NIS: 3 mm fork, 0.005 rad swing-arm).
+    model_sigma_fork_m: 0.003
+    model_sigma_swingarm_rad: 0.005
   steering:
     # Steering torque (4.12) = steering_correction (g1 e_x - g2 e_z - g3 sin(roll) e_y + k_roll E)
     # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E is the roll-error estimate: a
@@ -145,6 +158,12 @@ thesis_observer:
     # roll PID (configs/rider.yaml: kp 60 N m/rad, kd 12 N m s/rad, ki 5), which the bike is known to
     # tolerate; the integral removes the steady steering torque of a turn from E.
     roll_error_tau_s: 1.0
+    # The total torque is scaled by clip(v / gain_reference_speed_mps, range): the roll response to
+    # steering torque stiffens with speed (wheel gyroscopic moments), so the same gains that hold the
+    # model at 45 m/s would excite its wobble at 20 m/s (found on simulated data: g1 250 N m s/rad is
+    # unstable at 20 m/s unscaled, 120 too slow at 45 m/s; with the scaling 200 holds both).
+    gain_reference_speed_mps: 25.0
+    gain_factor_range: [0.3, 2.0]
     ki_yaw_nm_per_rad: 0.0
     ki_roll_nm_per_rad_s: 10.0
     integral_limit_nm: 30.0

@@ -18,6 +18,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "observer.cli.io_commands",   # replay, decode, run, dbc, mcap-to-csv (observer/io)
     "firmware_sim.cli",           # simulate (firmware_sim)
     "observer.cli.diagnose",      # diagnose (observer/discovery)
+    "observer.cli.estimate",      # estimate (observer/estimator: the thesis observer, offline)
 )
 
 

@@ -57,7 +57,7 @@ from observer.estimator.contact_tables import contact_outputs
 from observer.estimator.gyro_correction import roll_reference_rad, steering_correction_step
 from observer.estimator.rider_com import (S_AY, S_AZ, S_USABLE, N_STATE_USE, surrogate_accelerations,
                                           usability_step, wheelbase_line_offset_m)
-from observer.estimator.wheel_speed_kf import (N_OUT as KF_NOUT, O_NIS_F, O_NIS_R, O_S_F, O_S_R, O_USED_F,
+from observer.estimator.wheel_speed_kf import (N_OUT as KF_NOUT, O_NEW_F, O_NEW_R, O_NIS_F, O_NIS_R, O_S_F, O_S_R, O_USED_F,
                                                O_USED_R, O_Y_F, O_Y_R, wheel_kf_step)
 from observer.forces.assemble import assemble_u_in
 from observer.forces.engine import RPM_PER_RADPS
@@ -118,7 +118,7 @@ PAR_NAMES: tuple[str, ...] = (
     "com_frac", "com_z", "mass_ratio", "min_az", "max_off", "sur_k", "g", "pos_x", "pos_z", "ant_x",
     "ant_z", "slip_vmin", "abs_dis_ext", "abs_tgt_f", "abs_strict_f", "abs_tgt_r", "abs_strict_r", "kabs",
     "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
-    "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a",
+    "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -126,7 +126,8 @@ N_PAR = len(PAR_NAMES)
  P_INTMAX, P_RRALPHA, P_GPS_ON, P_GPS_POS, P_GPS_YAW, P_GPS_VMIN, P_COMFRAC, P_COMZ, P_MRATIO, P_MINAZ,
  P_MAXOFF, P_SURK, P_G, P_POSX, P_POSZ, P_ANTX, P_ANTZ, P_SLIPV, P_ABSDIS, P_ABSTF, P_ABSSF, P_ABSTR,
  P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
- P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A) = range(N_PAR)
+ P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
+ P_FVMAX) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
@@ -428,6 +429,14 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
             x[14] *= sf
             for r in range(ctab.L_SPIN_R + 1):   # velocity rows scale with the ground speed and spins
                 lin[r] *= sf
+        # wheel spins towards the (lag-compensated) new pulse-sensor values: what is left of each
+        # wheel innovation after the speed correction is the model's slip error (rows u5, u6)
+        ks = par[P_KSPIN]
+        if ks > 0.0:
+            if kf_out[O_NEW_F] > 0.5 and kf_out[O_USED_F] > 0.5:
+                x[8] += ks * (kf_out[O_Y_F] / re_f - x[8] * (1.0 - 1.0 / sf))
+            if kf_out[O_NEW_R] > 0.5 and kf_out[O_USED_R] > 0.5:
+                x[10] += ks * (kf_out[O_Y_R] / re_r - x[10] * (1.0 - 1.0 / sf))
     else:
         kfx[0] = v_model                         # standstill: the filter follows the model
     _put_innov(out, _IN_WF, kf_out[O_Y_F] / re_f, kf_out[O_S_F] / (re_f * re_f), kf_out[O_USED_F] > 0.5)
@@ -518,6 +527,10 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     aux[A_INTY] = min(max(aux[A_INTY], -lim), lim)
     aux[A_INTR] = min(max(aux[A_INTR], -lim), lim)
     t += aux[A_INTY] + aux[A_INTR]
+    # gains scheduled on speed: the steer-torque-to-roll response stiffens with speed (gyroscopic)
+    f_v = v / par[P_VREF]
+    f_v = min(max(f_v, par[P_FVMIN]), par[P_FVMAX])
+    t *= f_v
     tmax = sc_gains[5]
     aux[A_TSTEER] = min(max(t, -tmax), tmax)
 
@@ -661,18 +674,14 @@ def run_batch(meas_mat, fresh_mat, nticks, out_mat, x, ts, kfx, kfP, kfP0, kf_re
                     lin, cfg, u_h, tyre, res, drv, u_in, diag)
 
 
-def suspension_gains(dt: float, accel_psd: float, sigma: float) -> tuple[float, float, float]:
-    """Steady-state Kalman gains (L_q, L_u) and innovation variance S for a (q, u) pair with random
-    acceleration (spectral density accel_psd) measured in q with noise sigma (discrete Riccati)."""
-    from scipy.linalg import solve_discrete_are
-    F = np.array([[1.0, dt], [0.0, 1.0]])
-    H = np.array([[1.0, 0.0]])
-    Q = accel_psd * np.array([[dt ** 3 / 3.0, dt ** 2 / 2.0], [dt ** 2 / 2.0, dt]])
-    R = np.array([[sigma ** 2]])
-    P = solve_discrete_are(F.T, H.T, Q, R)
-    S = float((H @ P @ H.T + R)[0, 0])
-    K = (P @ H.T / S).ravel()
-    return float(K[0]), float(K[1]), S
+def suspension_gains(dt: float, bandwidth_hz: float, damping_ratio: float) -> tuple[float, float]:
+    """Gains (L_q per tick, L_u in 1/s per tick) of a second-order correction of a (q, u) pair,
+    q += L_q nu, u += L_u nu: closed-loop error poles at s^2 + 2 zeta w s + w^2 (w = 2 pi f), i.e.
+    L_q = 2 zeta w dt, L_u = w^2 dt. Kept well below the suspension modes (pitch/heave ~1.5-3 Hz,
+    wheel hop ~10-15 Hz): a stiff correction of q1, q2 would make the suspension rigid in the model and
+    leave the sprung mass bouncing on the tyres alone (lightly damped)."""
+    w = 2.0 * math.pi * bandwidth_hz
+    return 2.0 * damping_ratio * w * dt, w * w * dt
 
 
 def combined_com(bike_root: ConfigNode) -> tuple[float, float, float, float]:
@@ -766,9 +775,11 @@ class ThesisObserver:
         prof_f = TyreProfile.from_tir(self.bike.front.tir).to_vector()
         prof_r = TyreProfile.from_tir(self.bike.rear.tir).to_vector()
         sus = th.child("suspension_correction")
-        l1f, l2f, s_fork = suspension_gains(dt, sus.number("fork_accel_psd_m2ps3", gt=0), noise.sigma_fork_m)
-        l1r, l2r, s_sa = suspension_gains(dt, sus.number("swingarm_accel_psd_rad2ps3", gt=0),
-                                          noise.sigma_swingarm_rad)
+        zeta = sus.number("damping_ratio", gt=0)
+        l1f, l2f = suspension_gains(dt, sus.number("bandwidth_hz", gt=0), zeta)
+        l1r, l2r = l1f, l2f
+        s_fork = noise.sigma_fork_m ** 2 + sus.number("model_sigma_fork_m", gt=0) ** 2
+        s_sa = noise.sigma_swingarm_rad ** 2 + sus.number("model_sigma_swingarm_rad", gt=0) ** 2
         st = th.child("steering")
         pos = th.child("position")
         gps = th.child("gps_correction")
@@ -810,6 +821,10 @@ class ThesisObserver:
             "camber_every": float(th.child("tyre_outputs").integer("camber_thrust_every_ticks", ge=1)),
             "q1_min": 0.0, "q1_max": travel, "q2_min": float(q2_rad.min()), "q2_max": float(q2_rad.max()),
             "rollref_vmin": st.number("roll_reference_min_speed_mps", ge=0),
+            "k_spin": th.number("wheel_spin_gain", ge=0, le=1),
+            "v_ref": st.number("gain_reference_speed_mps", gt=0),
+            "fv_min": st.array("gain_factor_range", ndim=1, shape=(2,))[0],
+            "fv_max": st.array("gain_factor_range", ndim=1, shape=(2,))[1],
             "eroll_a": st.number("roll_error_tau_s", gt=0) / (st.number("roll_error_tau_s", gt=0) + dt),
         }
         for k, v in vals.items():

@@ -6,8 +6,15 @@
 
 nominal:
   gravity_mps2: 9.81                  # standard gravity (model input u_in[20], Table 4.9)
-  wheel_radius_front_m: 0.3032        # unloaded radius, 120/70 ZR17 D211, circumference 1905 mm (5.5)
-  wheel_radius_rear_m: 0.3204         # unloaded radius, 180/55 ZR17 D211, circumference 2013 mm (5.5)
+  # Rolling radii: "mf_effective" = the MF 6.2 effective rolling radius Re (Q_RE0, DREFF, BREFF, FREFF)
+  # of the tyre files below at the static wheel loads, straight ahead (what a free-rolling wheel's
+  # omega relates to road speed, Re = v / omega); a number instead sets it directly. The unloaded radii
+  # are 0.3032 m and 0.3204 m (5.5: circumferences 1905 and 2013 mm); Re is 0.75 % and 1.2 % smaller.
+  wheel_radius_front_m: mf_effective
+  wheel_radius_rear_m: mf_effective
+  tyre_front: dunlop_d211_front_initial.tir   # configs/tyres (Tables 5.1-5.2)
+  tyre_rear: dunlop_d211_rear_initial.tir     # configs/tyres (Tables 5.3-5.4)
+  front_load_fraction: 0.48           # estimate: static share of weight on the front (sports bike, rider crouched)
   wheel_pulses_front: 6               # Hall sensor on 6 front disc bolts (6.6.5)
   wheel_pulses_rear: 4                # Hall sensor on 4 rear disc bolts (6.6.6)
   crank_teeth: 12                     # crank trigger wheel (6.6.1)
@@ -35,6 +42,9 @@ segments:
   brake_off_bar: 1.0                  # brake pressure below which the brakes are off
   coast_throttle_pct: 2.0             # throttle closed
   coast_min_s: 2.0                    # shortest coast-down piece used
+  delay_min_rate_activity_per_s: 0.01 # channel timing is only estimated where d(ln speed)/dt has content
+                                      # above 0.5 Hz of at least this rms (lap riding ~0.05 1/s; a smooth
+                                      # coast-down ~0.002 1/s has nothing to align)
 
 # Smallest effects worth reporting: below these a finding is not practically significant even if the
 # bootstrap says the gain is real (sensor tolerances a careful engineer would accept).

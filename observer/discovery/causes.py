@@ -421,15 +421,22 @@ class ChannelDelay(Cause):
             sigs[lc.index] = (z, mask, lag)
             names = list(z)
             fs = lc.fs_hz
+            # timing needs events to align (throttle, brakes, gear changes): the rate signal's content
+            # above 0.5 Hz; a coast-down's smooth ramp has none (~0.002 1/s against ~0.05 1/s on a lap)
+            active = {c: np.nan_to_num(highpass(np.nan_to_num(z[c]), 0.5, fs)) for c in names}
             for i, a in enumerate(names):
                 for b in names[i + 1:]:
                     m = mask & lc.train & np.isfinite(z[a]) & np.isfinite(z[b])
                     if m.sum() < 5 * fs:
                         continue
+                    act = ctx.settings.segments.delay_min_rate_activity_per_s
+                    if np.std(active[a][m]) < act or np.std(active[b][m]) < act:
+                        continue
                     # least-squares shift on the valid samples, evaluated at 200 Hz (z is low-passed at 5 Hz)
                     q = 4
-                    d, rho = estimate_shift_s(z[a][::q], z[b][::q], fs / q, 0.25, mask=m[::q], step_s=0.0025)
-                    if rho < 0.3:
+                    d, rho, se = estimate_shift_s(z[a][::q], z[b][::q], fs / q, 0.25, mask=m[::q], step_s=0.0025,
+                                                  bandwidth_hz=5.0)
+                    if rho < 0.3 or se > 0.002:      # nothing to align (a smooth coast-down ramp): no estimate
                         continue
                     d -= lag[b] - lag[a]
                     per_pair.setdefault((a, b), []).append(d)

@@ -146,13 +146,17 @@ def estimate_delay_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, m
 
 
 def estimate_shift_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, max_delay_s: float,
-                     mask: np.ndarray | None = None, *, step_s: float | None = None) -> tuple[float, float]:
+                     mask: np.ndarray | None = None, *, step_s: float | None = None,
+                     bandwidth_hz: float | None = None) -> tuple[float, float, float]:
     """Delay of ``delayed`` behind ``reference`` by least squares on the masked samples only:
         tau = argmin sum_{k in mask} (delayed_k - reference(t_k - tau))^2
     (reference interpolated; NaN samples dropped). Unlike a cross-correlation of zero-filled signals,
     the mask does not pull the estimate towards zero lag when the valid pieces are short (engine speed
     between gear changes). Coarse grid at ``step_s`` (default 2 samples), then golden section.
-    Returns (tau, correlation of the aligned pair)."""
+    Returns (tau, correlation of the aligned pair, standard error of tau). The standard error is the
+    Gauss-Newton one, se^2 = s_res^2 / sum(a'^2), with the sample count thinned to the signals'
+    bandwidth (``bandwidth_hz``; samples closer than 1/(2 B) are not independent): a smooth ramp with
+    nothing to align gives a large se however good the fit looks."""
     from observer.discovery.fitting import golden_section
     a = np.asarray(reference, float)
     b = np.asarray(delayed, float)
@@ -163,7 +167,7 @@ def estimate_shift_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, m
     a0 = np.where(fa, a, 0.0)
     idx = np.flatnonzero(m)
     if len(idx) < 10:
-        return 0.0, 0.0
+        return 0.0, 0.0, float("inf")
 
     def cost(tau):
         ts = t[idx] - tau
@@ -185,7 +189,12 @@ def estimate_shift_s(reference: np.ndarray, delayed: np.ndarray, fs_hz: float, m
     ai = np.interp(ts, t, a0)[ok]
     bi = b[idx][ok]
     rho = float(np.corrcoef(ai, bi)[0, 1]) if ok.sum() > 2 and np.std(ai) > 0 and np.std(bi) > 0 else 0.0
-    return float(tau), rho
+    slope = np.gradient(np.interp(ts, t, a0), 1.0 / fs_hz)[ok]
+    res = (bi - bi.mean()) - (ai - ai.mean())
+    thin = max(1.0, fs_hz / (2.0 * bandwidth_hz)) if bandwidth_hz else 1.0
+    den = float(np.sum(slope * slope)) / thin
+    se = float(np.sqrt(np.mean(res * res) / den)) if den > 0 else float("inf")
+    return float(tau), rho, se
 
 
 # ----------------------------------------------------------------------------- NIS

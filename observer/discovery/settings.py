@@ -56,6 +56,7 @@ class Segments:
     brake_off_bar: float
     coast_throttle_pct: float
     coast_min_s: float
+    delay_min_rate_activity_per_s: float
 
 
 @dataclass(frozen=True)
@@ -89,18 +90,43 @@ class Settings:
     source: str
 
 
-def _numbers(node: ConfigNode, cls, ints=()):
-    vals = {}
+def _numbers(node: ConfigNode, cls, ints=(), given: dict | None = None):
+    vals = dict(given or {})
     for f in cls.__dataclass_fields__:
-        vals[f] = node.integer(f, ge=0) if f in ints else node.number(f)
+        if f not in vals:
+            vals[f] = node.integer(f, ge=0) if f in ints else node.number(f)
     return cls(**vals)
+
+
+def mf_effective_radius_m(tir_name: str, fz_n: float, speed_mps: float = 30.0) -> float:
+    """MF 6.2 effective rolling radius Re of a configs/tyres file at load fz, straight ahead, free rolling."""
+    from observer.tyre.mf62 import mf62_steady
+    from observer.tyre.params import load_tir
+    p = load_tir(config_path("tyres", tir_name))
+    return float(mf62_steady(p, fz_n, 0.0, 0.0, 0.0, speed_mps)["re"])
+
+
+def _radii(node: ConfigNode) -> dict:
+    out = {}
+    w = node.number("mass_kg", gt=0) * node.number("gravity_mps2", gt=0)
+    for wheel in ("front", "rear"):
+        key = f"wheel_radius_{wheel}_m"
+        raw = node.raw(key)
+        if raw == "mf_effective":
+            f = node.number("front_load_fraction", gt=0, lt=1)
+            fz = w * (f if wheel == "front" else 1 - f)
+            out[key] = mf_effective_radius_m(node.string(f"tyre_{wheel}"), fz)
+        else:
+            out[key] = node.number(key, gt=0)
+    return out
 
 
 def load_settings(path: str | Path | None = None) -> Settings:
     p = Path(path) if path else config_path(*DEFAULT_PATH)
     root = load_yaml(p)
-    nominal = _numbers(root.child("nominal"), Nominal,
-                       ints=("wheel_pulses_front", "wheel_pulses_rear", "crank_teeth", "shaft_teeth"))
+    nn = root.child("nominal")
+    nominal = _numbers(nn, Nominal, ints=("wheel_pulses_front", "wheel_pulses_rear", "crank_teeth", "shaft_teeth"),
+                       given=_radii(nn))
     segments = _numbers(root.child("segments"), Segments)
     practical = _numbers(root.child("practical"), Practical)
     d = root.child("decision")

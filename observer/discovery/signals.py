@@ -49,7 +49,7 @@ def wheel_speed_mps(log: LogData, settings: Settings, wheel: str) -> np.ndarray:
     return log[f"wheel_{wheel}_radps"] * settings.nominal.radius(wheel)
 
 
-def gps_course_rate(log: LogData, baseline_s: float = 1.0) -> np.ndarray | None:
+def gps_course_rate(log: LogData, baseline_s: float = 2.0) -> np.ndarray | None:
     """Course rate, rad/s, from the GPS track; None without usable GPS.
 
     A fix-to-fix heading is far too noisy (0.4 m noise over a 4 m step at 40 m/s is 0.1 rad), so the

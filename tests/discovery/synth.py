@@ -14,8 +14,12 @@ from observer.discovery.laps import EARTH_RADIUS_M
 
 FS = 800.0
 G = 9.81
-R_FRONT = 0.3032
-R_REAR = 0.3204
+# the nominal rolling radii of the discovery settings (MF effective radius at the static loads), so that
+# a synthetic wheel without an effect turns exactly as the nominal model says
+from observer.discovery.settings import load_settings as _load_settings  # noqa: E402
+
+R_FRONT = _load_settings().nominal.wheel_radius_front_m
+R_REAR = _load_settings().nominal.wheel_radius_rear_m
 LAT0, LON0 = 54.63, -6.15   # Nutts Corner, roughly
 
 

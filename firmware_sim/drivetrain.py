@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from observer.config import ConfigNode, config_path, load_yaml
-from observer.forces.engine import RPM_PER_RADPS
+from observer.forces.engine import RPM_PER_RADPS, tooth_counts
 
 
 @dataclass(frozen=True)
@@ -42,13 +42,9 @@ class Drivetrain:
 
 
 def _from_node(node: ConfigNode) -> Drivetrain:
-    gears = node.array("gears_drive_driven", ndim=2)
-    if gears.shape[1] != 2 or np.any(gears <= 0):
-        raise node.error("gears_drive_driven", "a list of [drive, driven] positive tooth counts", gears.tolist())
-    prim = node.array("primary_drive_driven", shape=(2,))
-    fin = node.array("final_drive_driven", shape=(2,))
-    return Drivetrain(tuple(float(b / a) for a, b in gears), float(prim[1] / prim[0]), float(fin[1] / fin[0]),
-                      f"{node.file}:{node.path}")
+    """The same Table 6.1 reader as the force modules (observer.forces.engine.tooth_counts)."""
+    prim, gears, fin = tooth_counts(node)
+    return Drivetrain(tuple(b / a for a, b in gears), prim[1] / prim[0], fin[1] / fin[0], f"{node.file}:{node.path}")
 
 
 def load_drivetrain(bike_path: str | Path | None = None, rider_path: str | Path | None = None) -> Drivetrain:

@@ -39,6 +39,22 @@ from observer.forces.tables import check_table, interp1_clamp
 RPM_PER_RADPS = 60.0 / (2.0 * math.pi)
 
 
+def tooth_counts(node: ConfigNode) -> tuple[tuple[int, int], tuple[tuple[int, int], ...], tuple[int, int]]:
+    """(primary, gears, final) as (drive, driven) teeth from a Table 6.1 section with the keys
+    primary_drive_driven, gears_drive_driven (1st gear first) and final_drive_driven."""
+    def pair(v, key: str) -> tuple[int, int]:
+        if (not isinstance(v, list) or len(v) != 2
+                or not all(isinstance(t, int) and not isinstance(t, bool) and t > 0 for t in v)):
+            raise node.error(key, "[drive_teeth, driven_teeth] (two positive integers)", v)
+        return int(v[0]), int(v[1])
+    gears_node = node.raw("gears_drive_driven")
+    if not isinstance(gears_node, list) or not gears_node:
+        raise node.error("gears_drive_driven", "a list of [drive, driven] teeth, 1st gear first", gears_node)
+    gears = tuple(pair(g, f"gears_drive_driven[{i}]") for i, g in enumerate(gears_node))
+    return (pair(node.raw("primary_drive_driven"), "primary_drive_driven"), gears,
+            pair(node.raw("final_drive_driven"), "final_drive_driven"))
+
+
 @dataclass(frozen=True)
 class GearboxParams:
     primary: tuple[int, int]          # (drive, driven) teeth
@@ -48,18 +64,8 @@ class GearboxParams:
 
     @classmethod
     def from_config(cls, node: ConfigNode) -> "GearboxParams":
-        def pair(v, key: str) -> tuple[int, int]:
-            if (not isinstance(v, list) or len(v) != 2
-                    or not all(isinstance(t, int) and not isinstance(t, bool) and t > 0 for t in v)):
-                raise node.error(key, "[drive_teeth, driven_teeth] (two positive integers)", v)
-            return int(v[0]), int(v[1])
-        gears_node = node.raw("gears_drive_driven")
-        if not isinstance(gears_node, list) or not gears_node:
-            raise node.error("gears_drive_driven", "a list of [drive, driven] teeth, 1st gear first", gears_node)
-        gears = tuple(pair(g, f"gears_drive_driven[{i}]") for i, g in enumerate(gears_node))
-        return cls(pair(node.raw("primary_drive_driven"), "primary_drive_driven"), gears,
-                   pair(node.raw("final_drive_driven"), "final_drive_driven"),
-                   node.number("efficiency", gt=0.0, le=1.0))
+        primary, gears, final = tooth_counts(node)
+        return cls(primary, gears, final, node.number("efficiency", gt=0.0, le=1.0))
 
     @property
     def primary_ratio(self) -> float:

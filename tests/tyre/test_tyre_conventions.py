@@ -33,6 +33,9 @@ def test_converted_set_gives_mirrored_outputs():
     for key, got in (("fx", fx), ("fy", fy), ("mx", mx), ("mz", mz)):
         np.testing.assert_allclose(got, a[key], rtol=1e-10, atol=1e-9 * np.max(np.abs(a[key])), err_msg=key)
     np.testing.assert_allclose(-b["kya"], a["kya"], rtol=1e-12)
+    # My: no coefficient changes (A48 fixes its sign), so the converted set gives the same ISO-W My;
+    # outputs_adapted_sae_iso's My flip applies to an adapted-SAE *output*, not to this evaluation
+    np.testing.assert_allclose(b["my"], a["my"], rtol=1e-12, atol=1e-12 * np.max(np.abs(a["my"])))
 
 
 def test_conversion_is_an_involution():

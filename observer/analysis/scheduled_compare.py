@@ -6,7 +6,7 @@ Taylor in the suspension and tyre deflections; semi-implicit Euler at 800 Hz, th
 Both get their inputs from the same force law (MF 6.2 tyres with relaxation + force modules,
 observer.model.tyre_law.MF62TyreLaw): the tyre slips need the contact kinematics, which the scheduled
 tables do not carry (they give pitch and height only), so they come from kane.evaluate_all at the
-scheduled state; the tyre lag states advance by explicit Euler. Same drivers, gains and start state
+scheduled state; the tyre lag states advance by their exact exponential step (relax_exact). Same drivers, gains and start state
 (steady straight running at 20 m/s from the non-linear model).
 
 Reported: the largest differences over the run in roll, steer, fork extension q1 and front/rear Fy.
@@ -24,6 +24,20 @@ from observer.model import kane
 
 DT_S = 1.0 / 800.0
 EARLY_S = 1.5           # the turn-in, before the scheduled form's steer oscillation grows (see ARCHITECTURE)
+
+
+def relax_exact(s, s_ss, ds, dt):
+    """Exact step of the slip lags ds/dt = (s_ss - s) r (r = |Vx| / sigma, from the law's rate): as
+    observer/tyre/relaxation.py's relax_step, x += (x_ss - x)(1 - exp(-r dt))."""
+    out = s.copy()
+    gap = s_ss - s
+    for i in range(len(s)):
+        if abs(gap[i]) > 1e-15:
+            r = max(ds[i] / gap[i], 0.0)
+            out[i] = s[i] + gap[i] * (1.0 - np.exp(-r * dt))
+        else:
+            out[i] = s[i] + dt * ds[i]
+    return out
 
 
 def run_scheduled(bike: Bike, t_end_s: float = 3.0, gains=None, sched=None) -> dict:
@@ -64,7 +78,7 @@ def run_scheduled(bike: Bike, t_end_s: float = 3.0, gains=None, sched=None) -> d
         rows.append((t, q[8], q[10], q[0], u_in[1], u_in[4], tsteer))
         if k < n:
             x = sched.step(x, u_in + extra, DT_S)
-            s = s + DT_S * ds
+            s = relax_exact(s, m.law.steady_states(q, u, kin), ds, DT_S)
             if not np.all(np.isfinite(x)):
                 raise FloatingPointError(f"{bike.path}: scheduled roll step diverged at t = {t:.3f} s")
     arr = np.array(rows)

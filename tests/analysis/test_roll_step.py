@@ -26,3 +26,14 @@ def test_settled_steer_and_torque(step):
     assert m["settled_steer_deg"] == pytest.approx(-0.8, abs=0.25)          # thesis -0.8 deg
     assert m["settled_steer_torque_nm"] < 0       # into the turn, as the thesis's -7 N m (ours ~ -30: see docs)
     assert m["min_fork_mm"] > 20.0                # no fork bottoming in the turn-in
+
+
+def test_ridden_turn_settles_on_the_steady_state_solution(bike, step):
+    """The ridden roll step (3 s) ends on the steady turn the root finder gives at 20 m/s, 50 deg."""
+    import math
+
+    from observer.analysis.steady_turn import SteadyTurnSolver
+    tr, m = step
+    st = SteadyTurnSolver(bike.model).sweep([20.0], math.radians(m["settled_roll_deg"]))[0]
+    assert m["settled_steer_torque_nm"] == pytest.approx(st.steer_torque_nm, abs=3.0)
+    assert m["settled_steer_deg"] == pytest.approx(math.degrees(st.steer_rad), abs=0.1)

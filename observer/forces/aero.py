@@ -53,20 +53,20 @@ class AeroParams:
     mech_drag_lin_nspm: float         # Fr = -(lin |v| + const) sign(v)
     mech_drag_const_n: float
     front_share: float                # of Fr applied at the front wheel (0.1)
-    coast_p: float
-    coast_q: float
-    coast_r: float
-    ks_front: float
-    ks_rear: float
-    spin_inertia_front: float
-    spin_inertia_rear: float
+    coast_p_per_m: float
+    coast_q_per_s: float
+    coast_r_mps2: float
+    ks_front_per_m2: float
+    ks_rear_per_m2: float
+    spin_inertia_front_kgm2: float
+    spin_inertia_rear_kgm2: float
     rolling_radius_front_m: float
     rolling_radius_rear_m: float
     standstill_speed_mps: float
     wheel_inertia_drag: bool
 
     @classmethod
-    def from_config(cls, node: ConfigNode, *, spin_inertia_front: float, spin_inertia_rear: float,
+    def from_config(cls, node: ConfigNode, *, spin_inertia_front_kgm2: float, spin_inertia_rear_kgm2: float,
                     rolling_radius_front_m: float, rolling_radius_rear_m: float) -> "AeroParams":
         mech = node.child("mechanical_drag")
         cd = node.child("coast_down_fit")
@@ -78,9 +78,11 @@ class AeroParams:
             mech_drag_lin_nspm=mech.number("linear_nspm", ge=0.0),
             mech_drag_const_n=mech.number("constant_n", ge=0.0),
             front_share=mech.number("front_share", ge=0.0, le=1.0),
-            coast_p=cd.number("p_per_m"), coast_q=cd.number("q_per_s"), coast_r=cd.number("r_mps2"),
-            ks_front=wi.number("ks_front_per_m2", le=0.0), ks_rear=wi.number("ks_rear_per_m2", le=0.0),
-            spin_inertia_front=spin_inertia_front, spin_inertia_rear=spin_inertia_rear,
+            coast_p_per_m=cd.number("p_per_m"), coast_q_per_s=cd.number("q_per_s"),
+            coast_r_mps2=cd.number("r_mps2"),
+            ks_front_per_m2=wi.number("ks_front_per_m2", le=0.0),
+            ks_rear_per_m2=wi.number("ks_rear_per_m2", le=0.0),
+            spin_inertia_front_kgm2=spin_inertia_front_kgm2, spin_inertia_rear_kgm2=spin_inertia_rear_kgm2,
             rolling_radius_front_m=rolling_radius_front_m, rolling_radius_rear_m=rolling_radius_rear_m,
             standstill_speed_mps=node.number("standstill_speed_mps", gt=0.0),
             wheel_inertia_drag=wi.boolean("enabled"),
@@ -90,9 +92,9 @@ class AeroParams:
         a = np.zeros(N_AERO)
         a[RHO], a[CDA], a[CLA] = self.rho_kgpm3, self.cda_m2, self.cla_m2
         a[FR_LIN], a[FR_CONST], a[SPLIT_F] = self.mech_drag_lin_nspm, self.mech_drag_const_n, self.front_share
-        a[P_CD], a[Q_CD], a[R_CD] = self.coast_p, self.coast_q, self.coast_r
-        a[KS_F], a[KS_R], a[I_F], a[I_R] = self.ks_front, self.ks_rear, self.spin_inertia_front, \
-            self.spin_inertia_rear
+        a[P_CD], a[Q_CD], a[R_CD] = self.coast_p_per_m, self.coast_q_per_s, self.coast_r_mps2
+        a[KS_F], a[KS_R] = self.ks_front_per_m2, self.ks_rear_per_m2
+        a[I_F], a[I_R] = self.spin_inertia_front_kgm2, self.spin_inertia_rear_kgm2
         a[RF], a[RR], a[V_EPS] = self.rolling_radius_front_m, self.rolling_radius_rear_m, \
             self.standstill_speed_mps
         a[INERTIA_ON] = 1.0 if self.wheel_inertia_drag else 0.0

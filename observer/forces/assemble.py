@@ -197,8 +197,8 @@ class BikeForces:
             gearbox=gearbox,
             engine=EngineParams.from_config(root.child("engine")),
             brakes=BrakeParams.from_config(root.child("brakes")),
-            aero=AeroParams.from_config(root.child("aero"), spin_inertia_front=i_front,
-                                        spin_inertia_rear=i_rear, rolling_radius_front_m=rf,
+            aero=AeroParams.from_config(root.child("aero"), spin_inertia_front_kgm2=i_front,
+                                        spin_inertia_rear_kgm2=i_rear, rolling_radius_front_m=rf,
                                         rolling_radius_rear_m=rr),
             rider=RiderParams.from_config(root.child("rider")),
             steering_damping_nmspr=root.child("steering").number("damper_nms_per_rad", ge=0.0),
@@ -216,7 +216,7 @@ class BikeForces:
         m = np.zeros(M_RATIOS + ratios.shape[0])
         m[M_LIMITER] = self.engine.limiter_rpm
         m[M_EFF] = self.gearbox.efficiency
-        m[M_CRANK_I] = self.crank.signed_inertia
+        m[M_CRANK_I] = self.crank.signed_inertia_kgm2
         m[M_BRK_F], m[M_BRK_R], m[M_BRK_EPS] = self.brakes.front_nm_per_bar, self.brakes.rear_nm_per_bar, \
             self.brakes.hold_speed_radps
         m[M_FRAME], m[M_G], m[M_IDLE] = self.frame_mass_kg, self.gravity_mps2, self.engine.idle_rpm

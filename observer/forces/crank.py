@@ -48,7 +48,7 @@ class CrankParams:
         return cls(node.number("crank_inertia_kgm2", ge=0.0), node.boolean("crank_spins_forward"))
 
     @property
-    def signed_inertia(self) -> float:
+    def signed_inertia_kgm2(self) -> float:
         return self.inertia_kgm2 if self.spins_forward else -self.inertia_kgm2
 
     def reflected_inertia_kgm2(self, overall_ratio: float) -> float:
@@ -57,8 +57,8 @@ class CrankParams:
 
 
 @njit(cache=True)
-def crank_frame_torques(signed_inertia, w_crank, a_crank, wx, wz):
+def crank_frame_torques(signed_inertia_kgm2, w_crank, a_crank, wx, wz):
     """(Tmfx, Tmfy, Tmfz) in N m on the main frame. w_crank (rad/s, + forwards if the crank spins
     forwards), a_crank (rad/s^2), wx, wz main-frame angular velocity in A axes (rad/s)."""
-    h = signed_inertia * w_crank
-    return h * wz, -signed_inertia * a_crank, -h * wx
+    h = signed_inertia_kgm2 * w_crank
+    return h * wz, -signed_inertia_kgm2 * a_crank, -h * wx

@@ -20,8 +20,8 @@ def test_drag_at_60_mps(bike):
 def test_cda_reproduces_the_fit_p(bike):
     # eq. 4.6: 0.5 rho CdA = -m p, with the bike file's rho, CdA, mass and fit p
     a = bike.aero
-    assert 0.5 * a.rho_kgpm3 * a.cda_m2 == pytest.approx(-bike.total_mass_kg * a.coast_p, rel=1e-3)
-    assert (a.rho_kgpm3, a.cda_m2, a.coast_p) == (1.235, 0.4078, -932.95e-6)      # thesis 4.5.5, eq. 4.2
+    assert 0.5 * a.rho_kgpm3 * a.cda_m2 == pytest.approx(-bike.total_mass_kg * a.coast_p_per_m, rel=1e-3)
+    assert (a.rho_kgpm3, a.cda_m2, a.coast_p_per_m) == (1.235, 0.4078, -932.95e-6)      # thesis 4.5.5, eq. 4.2
 
 
 def test_mechanical_drag_and_its_split(bike):
@@ -51,7 +51,7 @@ def test_freewheel_point_mass_with_wheel_inertia_reproduces_the_fit(bike, v):
     it must give back a = p v^2 + q v + r exactly (4.5.5)."""
     p = bike.aero.as_array()
     rf, rr = bike.rolling_radius_front_m, bike.rolling_radius_rear_m
-    i_f, i_r = bike.aero.spin_inertia_front, bike.aero.spin_inertia_rear     # the bike file's wheels
+    i_f, i_r = bike.aero.spin_inertia_front_kgm2, bike.aero.spin_inertia_rear_kgm2     # the bike file's wheels
     assert bike.total_mass_kg == pytest.approx(M)
     _, drag = aero_forces(v, p)
     tf, tr = wheel_drag_torques(v / rf, v / rr, p)

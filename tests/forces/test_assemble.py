@@ -48,7 +48,7 @@ def test_entries_come_from_their_modules(bike):
     assert ui[I["Trwy"]] == pytest.approx(t_drive + br + dr)
     w = frame_angular_velocity_approx(q, u)
     assert w == pytest.approx([0.3, -0.2 * math.sin(0.4), -0.2 * math.cos(0.4)])
-    tx, ty, tz = crank_frame_torques(bike.crank.signed_inertia, ratio * u[5], ratio * 2.0, w[0], w[2])
+    tx, ty, tz = crank_frame_torques(bike.crank.signed_inertia_kgm2, ratio * u[5], ratio * 2.0, w[0], w[2])
     f_z = math.hypot(9.81, 30.0 * -0.2)
     assert ui[I["Tmfx"]] == pytest.approx(tx - bike.frame_mass_kg * -0.05 * f_z)
     assert (ui[I["Tmfy"]], ui[I["Tmfz"]]) == pytest.approx((ty, tz))

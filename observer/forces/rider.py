@@ -39,7 +39,7 @@ from observer.config import ConfigNode
 
 @dataclass(frozen=True)
 class RiderParams:
-    surrogate_ay_gain: float          # m/s^2 per rad of roll, thesis axes (1.9)
+    surrogate_ay_gain_mps2_per_rad: float   # thesis axes (1.9)
     max_offset_m: float               # physical limit of hanging off (clip for the estimate)
 
     @classmethod

@@ -140,3 +140,48 @@ def deg(x):
 def first_time(t, mask):
     idx = np.flatnonzero(mask)
     return float(t[idx[0]]) if idx.size else math.nan
+
+
+def ride_roll_vehicle(bike_path, speed_ref_mps: float, roll_ref, t_end_s: float, gains: dict | None = None,
+                      rate_hz: float = 1600.0, record_every: int = 2):
+    """The same ride on the numba vehicle (observer.vehicle.Vehicle, RK4 at rate_hz; the truth plant's
+    model): starts from its own steady straight running, same drivers. Returns {name: array} with the
+    TRACE_NAMES it has (fy/fz from its outputs, steer torque = the rider's)."""
+    from firmware_sim.control import RollController
+    from observer.vehicle import Vehicle
+
+    c = gains or controller_gains()
+    veh = Vehicle.from_bike_file(bike_path, rate_hz=rate_hz)
+    info = veh.steady_state(speed_ref_mps, 0.0)
+    drive0 = info["drive_torque_nm"]
+    ctrl = RollController(c, float(veh.x[8]))
+    period = 1.0 / c["update_rate_hz"]
+    kp, ki = c["speed_kp_nm_per_mps"], c["speed_ki_nm_per_m"]
+    dt = 1.0 / rate_hz
+    integ, t_upd, tsteer, trear = 0.0, None, 0.0, drive0
+    rows = []
+    n = int(round(t_end_s * rate_hz))
+    for k in range(n + 1):
+        t = k * dt
+        q, u = veh.x[:11], veh.x[11:22]
+        if t_upd is None or t - t_upd >= period - 1e-12:
+            h = 0.0 if t_upd is None else t - t_upd
+            t_upd = t
+            tsteer = ctrl.step(roll_ref(t), float(q[8]), float(u[8]), h)
+            v_long = u[6] * math.cos(q[9]) + u[7] * math.sin(q[9])
+            err = speed_ref_mps - v_long
+            integ += err * h
+            trear = drive0 + kp * err + ki * integ
+        drv = veh.driver(drive_mode=1.0, rear_torque_cmd_nm=trear, steer_torque_nm=tsteer, clutch=0.0)
+        if k % record_every == 0:
+            o = veh.outputs()
+            rows.append((t, o["roll_rad"], ctrl.set_point, o["yaw_rate_radps"], o["steer_rad"], tsteer,
+                         o["speed_mps"], o["fork_extension_m"], o["swingarm_rad"], o["fy_front_n"],
+                         o["fy_rear_n"], o["fz_front_n"], o["fz_rear_n"], o["slip_angle_front_lagged_rad"],
+                         o["slip_angle_rear_lagged_rad"], math.nan))
+        if k < n:
+            veh.step(drv)
+            if not np.all(np.isfinite(veh.x)):
+                raise FloatingPointError(f"{bike_path}: the vehicle ride diverged at t = {t:.3f} s")
+    arr = np.array(rows)
+    return {name: arr[:, i] for i, name in enumerate(TRACE_NAMES)}

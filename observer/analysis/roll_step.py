@@ -144,7 +144,9 @@ def register(sub) -> None:
                                         "turning radius of the settled turn (7.5)")
     p.add_argument("--bike", default=None, help="bike YAML (default configs/bikes/cbr600rr.yaml)")
     p.add_argument("--duration", type=float, default=10.0, help="s (the thesis read the radius after 10 s)")
-    p.add_argument("--rate-hz", type=float, default=800.0)
+    p.add_argument("--rate-hz", type=float, default=800.0, help="reference path RK4 rate")
+    p.add_argument("--vehicle-check", action="store_true",
+                   help="also ride the step on the numba vehicle (observer.vehicle, 1600 Hz) and report it")
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="OUT.png")
     p.set_defaults(func=_cmd)
@@ -154,9 +156,16 @@ def _cmd(args) -> int:
     bike, tr = run(Bike.load(args.bike), args.duration, args.rate_hz)
     res = {"bike": bike.path, "speed_mps": SPEED_MPS, "duration_s": args.duration, "step": metrics(tr),
            "turning_radius": turning_radius(bike.model, tr["final_state"]), "thesis": THESIS}
+    extra = None
+    if args.vehicle_check:
+        from observer.analysis.ride import ride_roll_vehicle
+        a, b = math.radians(ROLL_FROM_DEG), math.radians(ROLL_TO_DEG)
+        vt = ride_roll_vehicle(bike.path, SPEED_MPS, lambda t: b if t >= STEP_TIME_S else a, args.duration)
+        res["vehicle"] = metrics(vt)
+        extra = vt | {"label": "observer.vehicle"}
     print(json.dumps(res, indent=2))
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))
     if args.plot:
-        plot(tr, args.plot)
+        plot(tr, args.plot, extra=extra)
     return 0

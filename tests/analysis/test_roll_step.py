@@ -37,3 +37,18 @@ def test_ridden_turn_settles_on_the_steady_state_solution(bike, step):
     st = SteadyTurnSolver(bike.model).sweep([20.0], math.radians(m["settled_roll_deg"]))[0]
     assert m["settled_steer_torque_nm"] == pytest.approx(st.steer_torque_nm, abs=3.0)
     assert m["settled_steer_deg"] == pytest.approx(math.degrees(st.steer_rad), abs=0.1)
+
+
+@pytest.mark.slow
+def test_numba_vehicle_rides_the_same_step(bike, step):
+    """observer.vehicle (numba kernel, 1600 Hz) against this Python reference (800 Hz): same sequence."""
+    import math
+
+    from observer.analysis.ride import ride_roll_vehicle
+    tr, m = step
+    b = math.radians(50.0)
+    v = roll_step.metrics(ride_roll_vehicle(bike.path, 20.0, lambda t: b if t >= 0.2 else 0.0, 3.0))
+    assert v["steer_reversal_s"] == pytest.approx(m["steer_reversal_s"], abs=0.01)
+    assert v["settled_steer_deg"] == pytest.approx(m["settled_steer_deg"], abs=0.02)
+    assert v["settled_steer_torque_nm"] == pytest.approx(m["settled_steer_torque_nm"], abs=0.5)
+    assert v["max_roll_deg"] == pytest.approx(m["max_roll_deg"], abs=0.1)

@@ -32,14 +32,14 @@ def test_cause_names_and_parameters_match_the_simulator_catalogue():
     assert set(REGISTRY) == set(EFFECT_PARAMETERS)
 
 
-@pytest.mark.parametrize("seed", [11, 12, 13])
+@pytest.mark.parametrize("seed", [11, pytest.param(12, marks=pytest.mark.slow), pytest.param(13, marks=pytest.mark.slow)])
 def test_clean_logs_are_clean(seed):
     log, _ = make_lap_log(5.0, seed=seed)
     d = run(log)
     assert d["verdict"] == "clean", d["findings"]
 
 
-@pytest.mark.parametrize("axis,bias", [("z", 0.01), ("x", -0.008)])
+@pytest.mark.parametrize("axis,bias", [("z", 0.01), pytest.param("x", -0.008, marks=pytest.mark.slow)])
 def test_gyro_bias(axis, bias):
     b = {"x": (bias, 0, 0), "y": (0, bias, 0), "z": (0, 0, bias)}[axis]
     log, _ = make_lap_log(5.0, seed=21, gyro_bias=b)
@@ -48,7 +48,7 @@ def test_gyro_bias(axis, bias):
     assert f["parameters"]["radps"] == pytest.approx(bias, rel=0.25)
 
 
-@pytest.mark.parametrize("wheel,scale", [("rear", 0.99), ("front", 1.015)])
+@pytest.mark.parametrize("wheel,scale", [("rear", 0.99), pytest.param("front", 1.015, marks=pytest.mark.slow)])
 def test_wheel_radius_error(wheel, scale):
     log, _ = make_lap_log(5.0, seed=22, **{f"{wheel}_scale": scale})
     f = top(run(log))

@@ -19,6 +19,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "firmware_sim.cli",           # simulate (firmware_sim)
     "observer.cli.diagnose",      # diagnose (observer/discovery)
     "observer.cli.estimate",      # estimate (observer/estimator: the thesis observer, offline)
+    "observer.cli.demo",          # demo (observer/demo.py: simulate, virtual bus, daemon + thesis core)
 )
 
 

@@ -106,6 +106,14 @@ OUT_NAMES: tuple[str, ...] = (
 )
 OUT = {n: i for i, n in enumerate(OUT_NAMES)}
 N_OUT = len(OUT_NAMES)
+#: What ``step()`` returns per tick to the daemon (CAN + MCAP): the estimate names, the main extra
+#: estimates and every innovation with its NIS (the full OUT_NAMES set is in the batch/estimate CSV).
+STEP_KEYS: tuple[str, ...] = OUT_NAMES[:19] + (
+    "fy_fz_front", "fy_fz_rear", "camber_thrust_front_n", "slip_fy_front_n", "camber_thrust_rear_n",
+    "slip_fy_rear_n", "fork_extension_m", "swingarm_rad", "pitch_rad", "yaw_rate_radps", "steer_torque_nm",
+    "rider_offset_m", "roll_reference_rad") + tuple(
+    n for n in OUT_NAMES if n.startswith(("innov_", "nis_")) and not n.startswith(("innov_var", "innov_used")))
+_STEP_IDX = np.array([OUT[n] for n in STEP_KEYS], dtype=np.int64)
 INNOVATION_CHANNELS = ("fork", "swingarm", "wx", "wy", "wz", "wheel_front", "wheel_rear", "roll")
 _O = OUT
 (O_SPEED, O_ROLL, O_YAW, O_X, O_Y, O_STEER, O_FXF, O_FYF, O_FZF, O_FXR, O_FYR, O_FZR, O_ALF, O_ALR,
@@ -656,24 +664,59 @@ assert OUT["slip_ratio_meas_rear"] == _SUSP + 19 and OUT["y_rear_contact_m"] == 
 assert OUT["swingarm_rate_radps"] == _SUSP + 7 and OUT["accel_usable"] == _SUSP + 14
 
 
-# ============================================================================= Python side
+# ============================================================================= packed entry point
+# The daemon calls the kernel once per tick from Python; numba's dispatch costs ~0.3-0.5 us per array
+# argument, so the state and the 1-D constants travel packed in two flat vectors (S, C with offsets).
+_S_SIZES = (("x", 22), ("ts", 4), ("kfx", 2), ("kfP", 4), ("kfP0", 4), ("kf_last", 2), ("kf_out", KF_NOUT),
+            ("sc", 2), ("use", N_STATE_USE), ("aux", N_AUX))
+S_OFF: dict[str, tuple[int, int]] = {}
+_o = 0
+for _n, _k in _S_SIZES:
+    S_OFF[_n] = (_o, _o + _k)
+    _o += _k
+N_S = _o
+(_SX, _STS, _SKFX, _SKFP, _SKFP0, _SKFL, _SKFO, _SSC, _SUSE, _SAUX) = (S_OFF[n][0] for n, _ in _S_SIZES)
+C_NAMES = ("par", "q_ref", "s_roll", "s_steer", "s_qn", "f_spring", "f_dv", "f_df", "r_q2", "r_dl", "r_st", "r_dv",
+           "chain_p", "aero_p", "e_wrpm", "e_wtq", "e_crpm", "e_ctq", "e_th", "e_fr", "misc", "refl", "pv_f",
+           "pv_r", "prof_f", "prof_r", "kf_p", "sc_gains", "use_p", "tc_roll", "tc_tgt", "q2_mm", "q2_rad")
+
+
 @njit(cache=True)
-def run_batch(meas_mat, fresh_mat, nticks, out_mat, x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use,
-              aux, par, q_ref, s_roll, s_steer, s_qn, s_Mt, s_pairs, k_JT, k_CT,
-              f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv, r_dt, chain_p, aero_p,
-              e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc, refl_inertia,
-              pv_f, pv_r, prof_f, prof_r, kf_p, sc_gains, use_p, tc_roll, tc_tgt, q2_tab_mm, q2_tab_rad,
-              lin, cfg, u_h, tyre, res, drv, u_in, diag):
-    """thesis_step over the rows of meas_mat (n, N_MEAS_IN); out_mat (n, N_OUT)."""
+def thesis_step_packed(S, rej, meas, fresh, n_ticks, out, C, off, Mt, pairs, JT, CT, r_dt):
+    """thesis_step with the state in S (layout S_OFF) and the 1-D constants in C (C_NAMES, off)."""
+    x = S[_SX:_SX + 22]
+    ts = S[_STS:_STS + 4]
+    kfx = S[_SKFX:_SKFX + 2]
+    kfP = S[_SKFP:_SKFP + 4].reshape((2, 2))
+    kfP0 = S[_SKFP0:_SKFP0 + 4].reshape((2, 2))
+    kfl = S[_SKFL:_SKFL + 2]
+    kfo = S[_SKFO:_SKFO + KF_NOUT]
+    sc = S[_SSC:_SSC + 2]
+    use = S[_SUSE:_SUSE + N_STATE_USE]
+    aux = S[_SAUX:_SAUX + N_AUX]
+    thesis_step(x, ts, kfx, kfP, kfP0, rej, kfl, kfo, sc, use, aux, meas, fresh, n_ticks, out,
+                C[off[0]:off[1]], C[off[1]:off[2]], C[off[2]:off[3]], C[off[3]:off[4]], C[off[4]:off[5]],
+                Mt, pairs, JT, CT,
+                C[off[5]:off[6]], C[off[6]:off[7]], C[off[7]:off[8]], C[off[8]:off[9]], C[off[9]:off[10]],
+                C[off[10]:off[11]], C[off[11]:off[12]], r_dt, C[off[12]:off[13]], C[off[13]:off[14]],
+                C[off[14]:off[15]], C[off[15]:off[16]], C[off[16]:off[17]], C[off[17]:off[18]],
+                C[off[18]:off[19]], C[off[19]:off[20]], C[off[20]:off[21]], C[off[21]:off[22]],
+                C[off[22]:off[23]], C[off[23]:off[24]], C[off[24]:off[25]], C[off[25]:off[26]],
+                C[off[26]:off[27]], C[off[27]:off[28]], C[off[28]:off[29]], C[off[29]:off[30]],
+                C[off[30]:off[31]], C[off[31]:off[32]], C[off[32]:off[33]],
+                np.empty(ctab.N_LIN), np.empty(ctab.N_CFG), np.empty(11), np.zeros(10), np.zeros(8),
+                np.zeros(11), np.zeros(21), np.zeros(4))
+
+
+@njit(cache=True)
+def run_batch_packed(meas_mat, fresh_mat, nticks, out_mat, S, rej, C, off, Mt, pairs, JT, CT, r_dt):
+    """thesis_step_packed over the rows of meas_mat (n, N_MEAS_IN); out_mat (n, N_OUT)."""
     for k in range(meas_mat.shape[0]):
-        thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, meas_mat[k], fresh_mat[k],
-                    nticks[k], out_mat[k], par, q_ref, s_roll, s_steer, s_qn, s_Mt, s_pairs, k_JT, k_CT,
-                    f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv, r_dt, chain_p, aero_p,
-                    e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc, refl_inertia,
-                    pv_f, pv_r, prof_f, prof_r, kf_p, sc_gains, use_p, tc_roll, tc_tgt, q2_tab_mm, q2_tab_rad,
-                    lin, cfg, u_h, tyre, res, drv, u_in, diag)
+        thesis_step_packed(S, rej, meas_mat[k], fresh_mat[k], nticks[k], out_mat[k], C, off, Mt, pairs, JT, CT,
+                           r_dt)
 
 
+# ============================================================================= Python side
 def suspension_gains(dt: float, bandwidth_hz: float, damping_ratio: float) -> tuple[float, float]:
     """Gains (L_q per tick, L_u in 1/s per tick) of a second-order correction of a (q, u) pair,
     q += L_q nu, u += L_u nu: closed-loop error poles at s^2 + 2 zeta w s + w^2 (w = 2 pi f), i.e.
@@ -727,6 +770,17 @@ class ThesisObserver:
         self.config_file = str(config_file or config_path("observer.yaml"))
         root = load_yaml(self.config_file)
         self._build(root)
+        self._idx = None
+        self.reset()
+        self.warm_up()
+
+    def warm_up(self) -> None:
+        """Load (or compile) the numba kernels now, not on the first sample: a cached kernel of this
+        size takes ~0.5-1 s to load, which would stall the daemon's first tick."""
+        meas = np.zeros((2, N_MEAS_IN))
+        fresh = np.ones((2, N_MEAS_IN), dtype=np.bool_)
+        self.run_arrays(meas, fresh, np.ones(2))
+        thesis_step_packed(self.S, self.kf_rej, meas[0], fresh[0], 1.0, self.out, self._C, self._off, *self._multi)
         self.reset()
 
     @classmethod
@@ -833,36 +887,39 @@ class ThesisObserver:
         self.gains = dict(fork=(l1f, l2f), swingarm=(l1r, l2r))
         self.kf_P0 = kfp.initial_covariance()
         tc = ca.tc
-        self._const = (p, self.bike.q_reference(), *self.model._tabs(), self.tables.JT, self.tables.CT,
-                       *self.forces.packed(), refl, pv_f, pv_r, prof_f, prof_r, kfp.packed(), sc.gains.copy(),
-                       use.p.copy(), tc.roll_table_rad, tc.slip_target_table,
-                       q2_mm, q2_rad)
-        self._scratch = (np.empty(ctab.N_LIN), np.empty(ctab.N_CFG), np.empty(11), np.zeros(10), np.zeros(8),
-                         np.zeros(11), np.zeros(21), np.zeros(4))
+        roll, steer, qn, Mt, pairs = self.model._tabs()
+        fp = self.forces.packed()
+        parts = dict(par=p, q_ref=self.bike.q_reference(), s_roll=roll, s_steer=steer, s_qn=qn,
+                     f_spring=fp[0], f_dv=fp[1], f_df=fp[2], r_q2=fp[3], r_dl=fp[4], r_st=fp[5], r_dv=fp[6],
+                     chain_p=fp[8], aero_p=fp[9], e_wrpm=fp[10], e_wtq=fp[11], e_crpm=fp[12], e_ctq=fp[13],
+                     e_th=fp[14], e_fr=fp[15], misc=fp[16], refl=refl, pv_f=pv_f, pv_r=pv_r, prof_f=prof_f,
+                     prof_r=prof_r, kf_p=kfp.packed(), sc_gains=sc.gains, use_p=use.p, tc_roll=tc.roll_table_rad,
+                     tc_tgt=tc.slip_target_table, q2_mm=q2_mm, q2_rad=q2_rad)
+        segs = [np.ascontiguousarray(parts[n], float).ravel() for n in C_NAMES]
+        off = np.zeros(len(segs) + 1, dtype=np.int64)
+        off[1:] = np.cumsum([len(a) for a in segs])
+        self._C = np.concatenate(segs)
+        self._off = off
+        self._multi = (np.ascontiguousarray(Mt), np.ascontiguousarray(pairs), self.tables.JT, self.tables.CT,
+                       np.ascontiguousarray(fp[7]))
         self._re0 = (self.bike.front.upright_radius_m, self.bike.rear.upright_radius_m)
 
     # ------------------------------------------------------------------------------------ state
     def reset(self) -> None:
-        self.x = np.zeros(22)
-        self.ts = np.zeros(4)
-        self.kfx = np.zeros(2)
-        self.kfP = self.kf_P0.copy()
+        self.S = np.zeros(N_S)
+        v = {n: self.S[a:b] for n, (a, b) in S_OFF.items()}
+        self.x, self.ts, self.kfx, self.kf_last, self.kf_out = v["x"], v["ts"], v["kfx"], v["kf_last"], v["kf_out"]
+        self.sc, self.use, self.aux = v["sc"], v["use"], v["aux"]
+        self.kfP = v["kfP"].reshape(2, 2)
+        v["kfP0"].reshape(2, 2)[:] = self.kf_P0
+        self.kfP[:] = self.kf_P0
+        self.kf_last[:] = np.nan
         self.kf_rej = np.zeros(2, dtype=np.int64)
-        self.kf_last = np.full(2, np.nan)
-        self.kf_out = np.zeros(KF_NOUT)
-        self.sc = np.zeros(2)
-        self.use = np.zeros(N_STATE_USE)
-        self.aux = np.zeros(N_AUX)
         self.aux[A_REF], self.aux[A_RER] = self._re0
         self.out = np.full(N_OUT, np.nan)
-        self._idx = None
         self._last_tick = None
         self._meas = np.zeros(N_MEAS_IN)
         self._fresh = np.zeros(N_MEAS_IN, dtype=np.bool_)
-
-    def _state(self):
-        return (self.x, self.ts, self.kfx, self.kfP, self.kf_P0, self.kf_rej, self.kf_last, self.kf_out, self.sc,
-                self.use, self.aux)
 
     # ------------------------------------------------------------------------------------ daemon path
     def step(self, sample) -> dict[str, float]:
@@ -875,8 +932,9 @@ class ThesisObserver:
         self._last_tick = sample.tick
         self._meas[:] = sample.values[self._idx]
         self._fresh[:] = sample.fresh[self._idx]
-        thesis_step(*self._state(), self._meas, self._fresh, float(n), self.out, *self._const, *self._scratch)
-        return dict(zip(OUT_NAMES, self.out.tolist()))
+        thesis_step_packed(self.S, self.kf_rej, self._meas, self._fresh, float(n), self.out, self._C, self._off,
+                           *self._multi)
+        return dict(zip(STEP_KEYS, self.out[_STEP_IDX].tolist()))
 
     # ------------------------------------------------------------------------------------ batch path
     def run_arrays(self, meas: np.ndarray, fresh: np.ndarray, nticks: np.ndarray) -> np.ndarray:
@@ -884,8 +942,8 @@ class ThesisObserver:
         meas = np.ascontiguousarray(meas, dtype=np.float64)
         fresh = np.ascontiguousarray(fresh, dtype=np.bool_)
         out = np.full((meas.shape[0], N_OUT), np.nan)
-        run_batch(meas, fresh, np.ascontiguousarray(nticks, dtype=np.float64), out, *self._state(),
-                  *self._const, *self._scratch)
+        run_batch_packed(meas, fresh, np.ascontiguousarray(nticks, dtype=np.float64), out, self.S, self.kf_rej,
+                         self._C, self._off, *self._multi)
         return out
 
     def run_log(self, log, *, reset: bool = True) -> dict[str, np.ndarray]:

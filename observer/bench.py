@@ -19,6 +19,7 @@ BENCH_MODULES: tuple[str, ...] = (
     "observer.model.scheduled",  # model_step_us (scheduled 800 Hz step), model_nonlinear_kf_us, _udot_us
     "firmware_sim.bench",        # sensor chain sim-s per wall-s, lap planning, rider loop, projection
     "observer.forces.bench",     # forces_u_in_us (whole Table 4.9 input stage, numba)
+    "observer.estimator.thesis_bench",  # observer_step_us, observer_realtime_factor, thesis core in the daemon
 )
 
 

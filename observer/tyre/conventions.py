@@ -32,8 +32,9 @@ that set the sign of Fy or Mz without multiplying Fy itself (``ADAPTED_SAE_NEGAT
 its own inverse. The thesis's Fy tables (5.2, 5.4, 5.5) are *already* ISO-W signed: its pKy1 and
 pKy6 are Sharp's adapted-SAE values negated ("Value from 120/70 tyre, negated"), and its PVY3 < 0
 agrees (camber thrust toward the lean). ``configs/tyres/*.tir`` therefore use them as printed; the
-Sharp 2004 residual-torque coefficients they borrow (QDZ8..QDZ11, QBZ10) were converted with
-``ADAPTED_SAE_NEGATED``.
+Sharp 2004 coefficient they borrow for the residual moment's B factor (QBZ10) was converted with
+``ADAPTED_SAE_NEGATED``, and the residual-moment coefficients QDZ8..QDZ11 are 0 (thesis 5.2.10: Mz is the
+pneumatic-trail moment only; the files' comments keep Sharp's ISO-W-signed values).
 """
 from __future__ import annotations
 

@@ -7,17 +7,30 @@
 
 planning:
   grid_step_m: 0.5               # distance step of the forward-backward speed pass
-  mu_lateral: 1.30               # peak lateral friction of dry race tyres (estimate; Dunlop D211 MF sets
-                                 # of ch. 5 peak near 1.3-1.5 at race loads)
+  mu_lateral: 1.25               # lateral friction the rider trusts (estimate; the Dunlop D211 MF sets
+                                 # of ch. 5 peak near 1.5-2 at race loads and camber, but the bike's
+                                 # roll, not the tyre, is the limit: with the crown-radius correction
+                                 # 1.25 x (1 - margin) g needs ~51 deg (the truth plant holds ~58 deg at
+                                 # 22.5 m/s; beyond 60 deg the .tir camber range ends))
   mu_longitudinal: 1.30          # peak longitudinal friction (estimate, as above)
-  grip_margin: 0.12              # fraction of the friction ellipse the rider keeps in reserve (a
-                                 # consistent rider rides a little inside the limit, 4.8 Fig. 4.23)
-  roll_max_deg: 52.0             # bike roll limit (Fig. 4.23: Nutts Corner roll reached ~50 deg;
-                                 # contact patch reaches the tread edge, 4.6)
-  brake_decel_max_mps2: 10.8     # stoppie-limited deceleration, about 1.1 g (estimate: CoM height
-                                 # ~0.6 m and ~0.7 m ahead of the rear contact on a 1.39 m wheelbase)
-  wheelie_accel_max_mps2: 9.0    # wheelie-limited acceleration (estimate, same geometry, rider tucked
-                                 # forward; Fig. 7.5 shows a wheelie in first gear)
+  grip_margin: 0.20              # fraction of the friction ellipse the rider keeps in reserve (a
+                                 # consistent rider rides a little inside the limit, 4.8 Fig. 4.23;
+                                 # 0.12 put the apex roll plus the closed loop's overshoot near the
+                                 # 60 deg end of the tyres' camber range)
+  roll_max_deg: 54.0             # bike roll limit (Fig. 4.23: Nutts Corner roll reached ~50 deg;
+                                 # contact patch reaches the tread edge, 4.6); the closed-loop roll
+                                 # target is clipped here
+  brake_decel_max_mps2: 8.0      # braking deceleration from the brakes, before drag and engine braking.
+                                 # The stoppie limit of the total deceleration is ~1.2 g (truth plant:
+                                 # CoM 0.688 m ahead of the rear contact, 0.557 m high -> 12.1 m/s^2
+                                 # quasi-static); the plan adds aero + mechanical drag (up to 2 m/s^2)
+                                 # and the closed-throttle engine braking adds ~1 m/s^2 in the low
+                                 # gears, so 8.0 keeps the rear tyre loaded through the dive (10.8
+                                 # lifted and locked the rear at the first braking point)
+  wheelie_accel_max_mps2: 7.0    # wheelie-limited acceleration the rider allows (truth plant: the front
+                                 # unloads fully near 12 m/s^2 quasi-statically, CoM 0.557 m high and
+                                 # 0.70 m behind the front contact; the pitch overshoot of a 1st-gear
+                                 # drive out of the hairpin lifted the front at ~8, so he keeps 7)
   top_speed_cap_mps: 80.0        # numerical cap on straights (beyond the bike's ~72 m/s)
   turn_curvature_threshold_per_m: 0.004   # |kappa| above this (R < 250 m) counts as a corner
 
@@ -40,6 +53,13 @@ engine_estimate:                 # wide-open-throttle crank torque (estimate fro
   rpm:        [4000, 6000, 8000, 10000, 11000, 12000, 13000, 14000, 15000, 15500]
   torque_nm:  [  38,   45,   52,    60,    65,    64,    62,    58,    48,    40]
   idle_rpm: 1300.0
+  part_throttle:                 # his feel of the throttle: torque fraction against opening (the usual
+                                 # progressive shape, 4.7 Fig. 4.21; estimate)
+    throttle:        [0.0, 0.05, 0.10, 0.20, 0.30, 0.40, 0.50, 0.60, 0.70, 0.80, 0.90, 1.00]
+    torque_fraction: [0.0, 0.18, 0.34, 0.57, 0.72, 0.82, 0.89, 0.94, 0.97, 0.985, 0.995, 1.0]
+  closed_throttle:               # engine braking (crank torque, closed throttle) the rider feels and uses:
+    rpm: [4000, 15500]           # part throttle instead of brakes for a small deceleration demand; a
+    torque_nm: [-7.0, -19.0]     # 600 four's motoring + pumping loss (estimate, as the thesis's 4.7 form)
 
 drivetrain_table_6_1:            # used when configs/bikes/cbr600rr.yaml has no drivetrain gear teeth
   gears_drive_driven: [[12, 32], [16, 31], [18, 29], [22, 31], [23, 29], [24, 28]]   # Table 6.1
@@ -55,25 +75,41 @@ shifting:
   downshift_blip_s: 0.12         # throttle blip duration, starting 0.04 s after the lever is pulled
   downshift_blip_pct: 30.0       # blip opening
   min_time_between_shifts_s: 0.35
+  max_roll_for_shift_deg: 25.0   # no gear changes beyond this lean: a clutch-and-blip down-shift at 50 deg
+                                 # upset the rear tyre (engine braking steps on a light, cornering rear)
 
 controller:                      # closed loop (needs the plant; gains to be tuned against it)
   update_rate_hz: 200.0          # the rider's command update rate (held between updates); far above
                                  # a human's bandwidth, well below the plant's 1600 Hz
   roll_rate_limit_radps: 1.2     # set-point rate limit, thesis 7.4.2
   roll_filter_tau_s: 0.15        # first-order low pass after the rate limiter, thesis 7.4.2
-  roll_kp_nm_per_rad: 60.0       # PID on roll error -> steering torque (initial, untuned)
-  roll_ki_nm_per_rad_s: 5.0
-  roll_kd_nm_per_radps: 12.0
-  steer_torque_limit_nm: 80.0
-  path_lateral_gain_per_m2: 0.004      # curvature correction per m of lateral error (path tracking)
-  path_heading_gain_per_m: 0.08        # curvature correction per rad of heading error
-  preview_s: 0.25                # the rider looks this far ahead (time) for curvature and roll
+  roll_kp_nm_per_rad: 900.0      # PID on roll error -> steering torque, tuned on the truth plant
+  roll_ki_nm_per_rad_s: 800.0    # (observer/vehicle): the 0 -> 50 deg step follows the shaped set-point
+  roll_kd_nm_per_radps: 150.0    # within 2.5 deg rms at 14 and 20 m/s, 3 deg overshoot, no steady error
+  roll_kd_setpoint_weight: 1.0   # derivative on (set-point rate - roll rate): the shaped set-point is smooth
+  steer_torque_limit_nm: 120.0   # a strong rider's push on the bars (0.35 m half-bar, ~340 N): 80 N m
+                                 # saturated while rolling into T1 at 26 m/s and the bike ran wide
+  path_time_constant_s: 1.0      # path tracking (firmware_sim.control.path_curvature_correction): natural
+  path_damping_ratio: 0.9        # period and damping of the lateral error, the same at every speed
+  path_min_speed_mps: 5.0
+  preview_s: 0.45                # the rider looks this far ahead (time) for curvature and roll
+  speed_preview_s: 0.2           # the speed set-point is taken this far ahead on the plan (he anticipates
+                                 # his own lever squeeze and roll-off)
+  brake_reserve_factor: 1.15     # braking torque at most this x the planned brake deceleration (catching
+                                 # up when late, still clear of the stoppie)
   speed_kp_nm_per_mps: 250.0     # PI on speed -> rear wheel torque demand (low gains, as 7.4)
   speed_ki_nm_per_m: 40.0
   brake_front_nm_per_bar: 36.7   # rider's feel for brake torque per bar (estimate: twin 4-piston
                                  # 32/30 mm calipers, pad mu 0.45, 135 mm effective radius)
   brake_rear_nm_per_bar: 8.6     # (estimate: single 38 mm piston, mu 0.40, 95 mm radius)
-  brake_front_share: 0.85        # fraction of braking torque asked of the front
+  brake_front_share: 0.90        # fraction of braking torque asked of the front (the rear is light
+                                 # under hard braking, and engine braking already acts on it)
+  brake_apply_rate_bar_per_s: 60.0    # how fast the rider squeezes the lever (release is immediate):
+                                 # 16 bar in ~0.27 s, about the pitch period (2.7 Hz), so the dive does
+                                 # not overshoot onto the fork's bump rubber and lift the rear
+  throttle_close_rate_per_s: 6.0 # rolling off: full to closed in ~0.17 s (opening is immediate)
+  max_engine_braking_wheel_nm: 120.0  # engine braking the rider lets act on the rear wheel (he holds a
+                                 # little throttle on entry: 1st gear's -160 N m slid the light rear)
 
 variation:                       # lap-to-lap, seeded: a consistent professional (4.8, Fig. 4.23)
   grip_scale_sigma: 0.004        # relative sd of the lateral grip he uses, per lap

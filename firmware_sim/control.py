@@ -44,6 +44,16 @@ class RiderObservation:
     rpm: float
 
 
+def path_curvature_correction(e_y_m: float, e_psi_rad: float, speed_mps: float, c: dict) -> float:
+    """Path tracking: curvature correction (1/m, left +) for lateral error e_y (m, left of the line +)
+    and heading error e_psi (rad, CCW +). Kinematically e_y' = v e_psi and e_psi' = v kappa_c, so with
+    kappa_c = -a e_y - b e_psi the error obeys e_y'' + v b e_y' + v^2 a e_y = 0; choosing
+    a = 1 / (v T)^2 and b = 2 zeta / (v T) gives the same natural period T and damping zeta at every
+    speed (constant gains would be far too stiff on the straights and too soft in the hairpin)."""
+    vt = max(speed_mps, c["path_min_speed_mps"]) * c["path_time_constant_s"]
+    return -e_y_m / (vt * vt) - 2.0 * c["path_damping_ratio"] * e_psi_rad / vt
+
+
 class RateLimitedLowPass:
     """Set-point shaping of 7.4.2: slew-rate limit, then a first-order low pass discretised exactly:
     y += (1 - exp(-dt / tau)) (x_limited - y)."""
@@ -69,14 +79,18 @@ class RollController:
     def __init__(self, c: dict, roll0: float = 0.0):
         self.shaper = RateLimitedLowPass(c["roll_rate_limit_radps"], c["roll_filter_tau_s"], roll0)
         self.kp, self.ki, self.kd = c["roll_kp_nm_per_rad"], c["roll_ki_nm_per_rad_s"], c["roll_kd_nm_per_radps"]
+        self.kd_sp = c.get("roll_kd_setpoint_weight", 0.0)
         self.limit = c["steer_torque_limit_nm"]
         self.integral = 0.0
         self.set_point = roll0
 
     def step(self, roll_ref: float, roll: float, roll_rate: float, dt: float) -> float:
+        prev = self.shaper.y
         self.set_point = self.shaper.step(roll_ref, dt) if dt > 0 else self.shaper.y
+        sp_rate = (self.set_point - prev) / dt if dt > 0 else 0.0
         err = self.set_point - roll
-        torque = self.kp * err + self.ki * (self.integral + err * dt) - self.kd * roll_rate
+        torque = (self.kp * err + self.ki * (self.integral + err * dt)
+                  + self.kd * (self.kd_sp * sp_rate - roll_rate))
         if abs(torque) < self.limit:          # conditional integration: no wind-up at the limit
             self.integral += err * dt
         return float(min(max(torque, -self.limit), self.limit))
@@ -89,31 +103,82 @@ class SpeedController:
         self.drag_n = drag_n
         self.integral = 0.0
 
-    def step(self, v_ref: float, a_ff: float, v: float, dt: float) -> float:
-        """Rear-wheel torque demand, N m (negative: braking)."""
+    def step(self, v_ref: float, a_ff: float, v: float, dt: float, max_torque_nm: float = float("inf"),
+             min_torque_nm: float = float("-inf")) -> float:
+        """Rear-wheel torque demand, N m (negative: braking), within [min_torque_nm, max_torque_nm] (the
+        rider's traction and stoppie limits); no integration while limited (no wind-up)."""
         err = v_ref - v
+        torque = ((a_ff * self.m + float(self.drag_n(v))) * self.r + self.kp * err
+                  + self.ki * (self.integral + err * dt))
+        if torque > max_torque_nm:
+            return max_torque_nm
+        if torque < min_torque_nm:
+            return min_torque_nm
         self.integral += err * dt
-        return (a_ff * self.m + float(self.drag_n(v))) * self.r + self.kp * err + self.ki * self.integral
+        return torque
 
 
 class Actuator:
-    """Torque demand -> (throttle, front bar, rear bar) through the rider's estimates."""
+    """Torque demand -> (throttle, front bar, rear bar) through the rider's estimates.
 
-    def __init__(self, c: dict, drivetrain, rpm_tab, torque_tab, efficiency: float):
+    With a closed-throttle estimate (rpm, crank torque) the rider knows the engine brakes: a wheel
+    torque demand between the engine-braking torque N T_closed and zero is met with part throttle,
+    fraction (T/N - T_closed) / (T_wot - T_closed), turned into an opening through his feel of the
+    part-throttle curve (``part``: opening -> torque fraction, inverted; linear without); beyond it he
+    lets the engine brake by at most ``max_engine_braking_wheel_nm`` (holding a little throttle, so a
+    light rear tyre is not locked by a low gear) and the brakes do the rest. Without it:
+    throttle = T / (N eta T_wot). The lever is squeezed at most ``brake_apply_rate_bar_per_s`` and the
+    throttle closed at most ``throttle_close_rate_per_s`` (released / opened at once)."""
+
+    def __init__(self, c: dict, drivetrain, rpm_tab, torque_tab, efficiency: float, closed=None, part=None):
         self.dt = drivetrain
         self.rpm_tab, self.tq_tab = rpm_tab, torque_tab
+        self.closed = closed
+        self.part = part          # (opening, torque fraction): his feel of the throttle, inverted below
         self.eta = efficiency
         self.kf, self.kr = c["brake_front_nm_per_bar"], c["brake_rear_nm_per_bar"]
         self.share = c["brake_front_share"]
+        self.max_eb = c.get("max_engine_braking_wheel_nm", float("inf"))
+        # rates per call (the riders call once per command update)
+        rate = c.get("update_rate_hz", 1.0)
+        self.dp_max = c.get("brake_apply_rate_bar_per_s", float("inf")) / rate
+        self.dthr_max = c.get("throttle_close_rate_per_s", float("inf")) / rate
+        self.p_front = 0.0
+        self.p_rear = 0.0
+        self.throttle = 0.0
 
-    def __call__(self, torque_nm: float, rpm: float, gear: int) -> tuple[float, float, float]:
-        if torque_nm >= 0.0:
-            ratio = float(self.dt.overall_ratio(gear)) * self.eta
-            wot = float(np.interp(max(rpm, self.rpm_tab[0]), self.rpm_tab, self.tq_tab))
-            return float(min(max(torque_nm / max(ratio * wot, 1e-6), 0.0), 1.0)), 0.0, 0.0
-        brake = -torque_nm
-        return (0.0, float(min(self.share * brake / self.kf, 100.0)),
-                float(min((1.0 - self.share) * brake / self.kr, 100.0)))
+    def __call__(self, torque_nm: float, rpm: float, gear: int, engine_braking: bool = True) -> tuple[float, float, float]:
+        """engine_braking False while the clutch is pulled (a down-shift): the brakes do it all."""
+        ratio = float(self.dt.overall_ratio(gear))
+        wot = float(np.interp(max(rpm, self.rpm_tab[0]), self.rpm_tab, self.tq_tab))
+        use_engine = self.closed is not None and ratio > 0.0 and engine_braking
+        if use_engine:
+            t_closed = float(np.interp(rpm, self.closed[0], self.closed[1]))
+            wheel_engine = max(ratio * t_closed, -self.max_eb)      # engine braking the rider allows
+            if torque_nm >= wheel_engine:
+                t_eng = torque_nm / (ratio * self.eta) if torque_nm > 0.0 else torque_nm / ratio
+                brake = 0.0
+            else:
+                t_eng = wheel_engine / ratio
+                brake = wheel_engine - torque_nm
+            thr = (t_eng - t_closed) / max(wot - t_closed, 1e-6)
+            if self.part is not None:
+                thr = float(np.interp(thr, self.part[1], self.part[0]))
+        elif torque_nm >= 0.0:
+            thr, brake = torque_nm / max(ratio * self.eta * wot, 1e-6), 0.0
+        else:
+            thr, brake = 0.0, -torque_nm
+        thr = min(max(thr, 0.0), 1.0)
+        self.throttle = max(thr, self.throttle - self.dthr_max)
+        closing = self.throttle > thr + 1e-9
+        if brake <= 0.0 or closing:                    # rolled off before the lever is squeezed
+            self.p_front = self.p_rear = 0.0
+        else:
+            pf = min(self.share * brake / self.kf, 100.0)
+            pr = min((1.0 - self.share) * brake / self.kr, 100.0)
+            self.p_front = min(pf, self.p_front + self.dp_max)
+            self.p_rear = min(pr, self.p_rear + self.dp_max)
+        return float(self.throttle), float(self.p_front), float(self.p_rear)
 
 
 class Shifter:

@@ -46,7 +46,7 @@ import numpy as np
 
 from observer.config import ConfigNode, config_path, load_yaml
 from firmware_sim.control import (Actuator, DriverCommand, RateLimitedLowPass, RiderObservation,
-                                  RollController, Shifter, SpeedController)
+                                  RollController, Shifter, SpeedController, path_curvature_correction)
 from firmware_sim.drivetrain import Drivetrain, load_drivetrain
 from firmware_sim.track import Track
 
@@ -75,6 +75,26 @@ class RiderParams:
     @property
     def engine_torque_nm(self) -> np.ndarray:
         return self.node.child("engine_estimate").array("torque_nm", ndim=1, shape=(len(self.engine_rpm),))
+
+    @property
+    def part_throttle(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The rider's feel of the throttle: (opening, torque fraction), or None (linear)."""
+        ee = self.node.child("engine_estimate")
+        if "part_throttle" not in ee:
+            return None
+        pt = ee.child("part_throttle")
+        th = pt.array("throttle", ndim=1, increasing=True)
+        return th, pt.array("torque_fraction", ndim=1, shape=(len(th),))
+
+    @property
+    def closed_throttle(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The rider's estimate of the closed-throttle (engine-braking) crank torque, (rpm, N m), or None."""
+        ee = self.node.child("engine_estimate")
+        if "closed_throttle" not in ee:
+            return None
+        ct = ee.child("closed_throttle")
+        rpm = ct.array("rpm", ndim=1, increasing=True)
+        return rpm, ct.array("torque_nm", ndim=1, shape=(len(rpm),))
 
 
 def load_rider_params(path: str | Path | None = None, drivetrain: Drivetrain | None = None) -> RiderParams:
@@ -381,8 +401,11 @@ class Rider:
         p0 = self.plans[0]
         self.roll = RollController(self.c, float(p0.roll_rad[0]))
         self.speed = SpeedController(self.c, self.lim.mass, self.lim.r_rear, self.lim.drag_n)
-        self.actuate = Actuator(self.c, self.params.drivetrain, self.lim.rpm_tab, self.lim.tq_tab, self.lim.eta)
-        self.shifter = Shifter({k: sh.number(k) for k in sh.keys() if k != "min_gear"},
+        self.actuate = Actuator(self.c, self.params.drivetrain, self.lim.rpm_tab, self.lim.tq_tab, self.lim.eta,
+                                self.params.closed_throttle, self.params.part_throttle)
+        self._roll_max = np.radians(self.params.p("planning", "roll_max_deg", gt=0, lt=80))
+        self._shift_roll_max = np.radians(sh.number("max_roll_for_shift_deg", 90.0, gt=0))
+        self.shifter = Shifter({k: sh.number(k) for k in sh.keys() if k not in ("min_gear", "max_roll_for_shift_deg")},
                                self.params.drivetrain.n_gears, int(p0.gear[0]), sh.integer("min_gear", ge=1))
         self._period = 1.0 / self.c["update_rate_hz"]
         self._t_update: float | None = None
@@ -438,17 +461,26 @@ class Rider:
         e_psi = (obs.yaw_rad - self.track.heading(s) + np.pi) % (2 * np.pi) - np.pi
         s_prev = s + max(obs.speed_mps, 1.0) * self.c["preview_s"]
         kappa_prev = float(np.interp(s_prev % L, plan.s_m, plan.kappa_per_m))
-        v_now = float(np.interp(s, plan.s_m, plan.v_mps))
-        self._ax_now = ax_now = float(np.interp(s, plan.s_m, plan.ax_mps2))
+        s_spd = (s + max(obs.speed_mps, 0.0) * self.c.get("speed_preview_s", 0.0)) % L   # anticipate the plan
+        v_now = float(np.interp(s_spd, plan.s_m, plan.v_mps))
+        self._ax_now = ax_now = float(np.interp(s_spd, plan.s_m, plan.ax_mps2))
         # lateral: path-tracking curvature correction -> roll target -> shaping + PID -> steer torque
-        kappa_cmd = (kappa_prev - self.c["path_lateral_gain_per_m2"] * e_y
-                     - self.c["path_heading_gain_per_m"] * e_psi)
-        roll_ref = float(roll_target_rad(obs.speed_mps, kappa_cmd, self.h_com, self.rc, self.g))
+        kappa_cmd = kappa_prev + path_curvature_correction(e_y, e_psi, obs.speed_mps, self.c)
+        roll_ref = float(np.clip(roll_target_rad(obs.speed_mps, kappa_cmd, self.h_com, self.rc, self.g),
+                                 -self._roll_max, self._roll_max))
         torque = self.roll.step(roll_ref, obs.roll_rad, obs.roll_rate_radps, dt)
         # longitudinal: speed PI + feed-forward -> wheel torque -> throttle or brakes; gear requests
-        t_wheel = self.speed.step(v_now, ax_now, obs.speed_mps, dt)
+        # traction limit at the current lean: the friction ellipse with the lateral acceleration g tan(roll)
+        a_lat = self.g * abs(np.tan(obs.roll_rad))
+        ell = max(0.0, 1.0 - (a_lat / self.lim.a_lat_max) ** 2) ** 0.5
+        a_drive = min(self.lim.a_x_grip * ell, self.lim.a_wheelie)              # and the wheelie limit
+        t_max = (a_drive * self.lim.mass + float(self.lim.drag_n(obs.speed_mps))) * self.lim.r_rear
+        t_min = (-self.c.get("brake_reserve_factor", 1.0) * self.lim.a_brake * max(ell, 0.4)
+                 * self.lim.mass * self.lim.r_rear)                        # never past the stoppie
+        t_wheel = self.speed.step(v_now, ax_now, obs.speed_mps, dt, t_max, t_min)
         gear = self.shifter.gear
         lower = float(self.params.drivetrain.rpm_from_wheel(obs.speed_mps / self.lim.r_rear, max(gear - 1, 1)))
-        self.shifter.request(obs.t_s, obs.rpm, lower, braking=ax_now < 0.0)
-        throttle, bf, br = self.actuate(t_wheel, obs.rpm, self.shifter.gear)
+        if abs(obs.roll_rad) < self._shift_roll_max:       # no gear changes at full lean
+            self.shifter.request(obs.t_s, obs.rpm, lower, braking=ax_now < 0.0)
+        throttle, bf, br = self.actuate(t_wheel, obs.rpm, self.shifter.gear, engine_braking=self.shifter.kind != "down")
         self._held = (throttle, bf, br, torque)

@@ -15,7 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from firmware_sim.control import (Actuator, DriverCommand, RiderObservation, RollController, SpeedController)
+from firmware_sim.control import (Actuator, DriverCommand, RiderObservation, RollController, SpeedController,
+                                  path_curvature_correction)
 from firmware_sim.rider import GRAVITY_MPS2, LimitModel, RiderParams, load_rider_params, roll_target_rad
 
 SCENARIO_NAMES = ("straight", "steady_turn", "roll_step", "coastdown_freewheel", "coastdown_4th")
@@ -38,7 +39,8 @@ class ScenarioRider:
         self.duration = self.cfg.number("duration_s", gt=0)
         self.roll = RollController(self.c, 0.0)
         self.speed = SpeedController(self.c, self.lim.mass, self.lim.r_rear, self.lim.drag_n)
-        self.actuate = Actuator(self.c, self.dt, self.lim.rpm_tab, self.lim.tq_tab, self.lim.eta)
+        self.actuate = Actuator(self.c, self.dt, self.lim.rpm_tab, self.lim.tq_tab, self.lim.eta,
+                                self.params.closed_throttle, self.params.part_throttle)
         self._period = 1.0 / self.c["update_rate_hz"]
         self._t_update: float | None = None
         self._held = DriverCommand(0.0, 0.0, 0.0, self.gear, self.clutch, 0.0)
@@ -105,7 +107,7 @@ class ScenarioRider:
         target = self.roll_set_point(t)
         if target is None:    # hold the line y = 0 heading east: path tracking as in the lap rider
             e_psi = (obs.yaw_rad + np.pi) % (2 * np.pi) - np.pi
-            kappa = -self.c["path_lateral_gain_per_m2"] * obs.y_m - self.c["path_heading_gain_per_m"] * e_psi
+            kappa = path_curvature_correction(obs.y_m, e_psi, obs.speed_mps, self.c)
             target = float(roll_target_rad(obs.speed_mps, kappa, g=self.g))
         torque = self.roll.step(target, obs.roll_rad, obs.roll_rate_radps, dt)
         if self.name.startswith("coastdown"):

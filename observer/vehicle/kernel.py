@@ -279,3 +279,66 @@ def point_kinematics(q, u, udot, p, mu0, r_point, r_pos, g, grade_acc, road_pitc
     out[11] = math.atan2(-RA[2, 0], RA[2, 2])
     out[12:15] = RA.T @ w
     return mu
+
+
+# Truth outputs (``truth_vector``): scalar names in order, then 3-vectors (A axes).
+OUT_NAMES = (
+    "speed_mps", "roll_rad", "yaw_rad", "x_m", "y_m", "steer_rad",
+    "fx_front_n", "fy_front_n", "fz_front_n", "fx_rear_n", "fy_rear_n", "fz_rear_n",
+    "slip_angle_front_rad", "slip_angle_rear_rad", "slip_ratio_front", "slip_ratio_rear",
+    "mx_front_nm", "mz_front_nm", "mx_rear_nm", "mz_rear_nm",
+    "slip_ratio_front_lagged", "slip_angle_front_lagged_rad", "slip_ratio_rear_lagged",
+    "slip_angle_rear_lagged_rad",
+    "fork_extension_m", "swingarm_rad", "tyre_defl_front_m", "tyre_defl_rear_m", "wheel_front_rad",
+    "wheel_rear_rad", "rear_contact_x_m", "rear_contact_y_m",
+    "wheel_front_radps", "wheel_rear_radps", "roll_rate_radps", "yaw_rate_radps", "steer_rate_radps",
+    "pitch_rad", "pitch_frame_mu_rad", "z_point_m",
+    "engine_torque_nm", "rear_drive_torque_nm", "tsteer_nm", "drag_n", "lift_n",
+    "camber_front_rad", "camber_rear_rad", "rolling_radius_front_m", "rolling_radius_rear_m",
+)
+N_OUT_SCALAR = len(OUT_NAMES)
+OUT_VECTORS = ("omega_a_radps", "specific_force_ref_a_mps2", "alpha_a_radps2")
+N_OUT = N_OUT_SCALAR + 9
+_K_CAMF_OUT = KIN["camber_front_rad"]
+_K_CAMR_OUT = KIN["camber_rear_rad"]
+
+
+@njit(cache=True)
+def truth_vector(x, aux, p, r_point, r_pos, g, grade_acc, road_pitch_rate, grade_rad, out):
+    """Fill out (N_OUT) with OUT_NAMES then OUT_VECTORS at state x, from the evaluation by-products aux
+    at x (rk4_step's aux_end). Points as in point_kinematics; pitch includes the road grade."""
+    pk = np.empty(15)
+    q = x[0:11]
+    u = x[11:22]
+    point_kinematics(q, u, aux[A_UDOT:A_UDOT + 11], p, aux[A_MU], r_point, r_pos, g, grade_acc,
+                     road_pitch_rate, pk)
+    out[0] = math.sqrt(u[6] * u[6] + u[7] * u[7])
+    out[1] = q[8]
+    out[2] = q[9]
+    out[3] = pk[6]
+    out[4] = pk[7]
+    out[5] = q[10]
+    for i in range(10):
+        out[6 + i if i < 6 else 10 + i] = aux[A_TYRE + i]
+    for i in range(4):
+        out[12 + i] = aux[A_SLIP + (1, 3, 0, 2)[i]]
+        out[20 + i] = x[X_S + i]
+    for i in range(8):
+        out[24 + i] = q[i]
+    for i in range(5):
+        out[32 + i] = u[4 + i] if i < 2 else u[6 + i]
+    out[37] = pk[11] - grade_rad
+    out[38] = aux[A_MU]
+    out[39] = pk[8]
+    out[40] = aux[A_DIAG + 1]
+    out[41] = aux[A_DIAG + 2]
+    out[42] = aux[A_UIN + 19]
+    out[43] = aux[A_UIN + 7]
+    out[44] = aux[A_UIN + 6]
+    out[45] = aux[A_KIN + _K_CAMF_OUT]
+    out[46] = aux[A_KIN + _K_CAMR_OUT]
+    out[47] = aux[A_RE]
+    out[48] = aux[A_RE + 1]
+    out[N_OUT_SCALAR:N_OUT_SCALAR + 3] = pk[12:15]
+    out[N_OUT_SCALAR + 3:N_OUT_SCALAR + 6] = pk[0:3]
+    out[N_OUT_SCALAR + 6:N_OUT_SCALAR + 9] = pk[3:6]

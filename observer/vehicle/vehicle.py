@@ -133,6 +133,8 @@ class Vehicle:
         self.total_mass_kg = float(mass.sum())
         self.g = params.gravity_mps2
         self._ratios = np.asarray(packed[16][M_RATIOS:])
+        self._k66 = [forces.rear_reflected_inertia_kgm2(g, True) if g > 0 else 0.0
+                     for g in range(len(self._ratios))]
         self._grade_rad = 0.0
         self._road_pitch_rate = 0.0
         self.x = np.zeros(kn.N_X)
@@ -203,12 +205,15 @@ class Vehicle:
 
     # -- dynamics -----------------------------------------------------------------------------
     def _prepare(self, drv) -> np.ndarray:
+        """A copy of the driver vector with the engine's free speed filled in; sets the reflected
+        drivetrain inertia of the engaged gear in env."""
         drv = np.array(drv, dtype=np.float64)
-        gear = int(drv[_D["gear"]] + 0.5)
-        engaged = self._engaged(drv)
-        self.env[kn.E_K66] = self.forces.rear_reflected_inertia_kgm2(gear, engaged) if engaged else 0.0
-        if not engaged:
-            drv[_D["engine_rpm_free"]] = self.engine_radps * RPM_PER_RADPS
+        gear = int(drv[1] + 0.5)
+        if drv[2] > 0.5 and 0 < gear < len(self._k66):
+            self.env[kn.E_K66] = self._k66[gear]
+        else:
+            self.env[kn.E_K66] = 0.0
+            drv[7] = self.engine_radps * RPM_PER_RADPS
         return drv
 
     def _evaluate(self, drv) -> None:
@@ -230,15 +235,15 @@ class Vehicle:
         input is then refreshed at least every 8 steps)."""
         dt = self.dt if dt is None else float(dt)
         drv = self._prepare(driver)
-        same = self._valid and self._since_refresh < 8 and np.array_equal(drv[:10], self._drv[:10])
+        same = self._valid and self._since_refresh < 8 and (drv[:10] == self._drv[:10]).all()
         if same:
             drv[10] = self._drv[10]
             self._since_refresh += 1
         else:
             drv[10] = self._aux[kn.A_UDOT + 5] if self._valid else 0.0
             self._since_refresh = 0
-        engaged = self._engaged(drv)
-        gear = int(drv[_D["gear"]] + 0.5)
+        engaged = self.env[kn.E_K66] > 0.0 or self._engaged(drv)
+        gear = int(drv[1] + 0.5)
         w_crank0 = self.gear_ratio(gear) * self.x[16] if engaged else self.engine_radps
         k1 = self._k if same else np.empty(kn.N_X)
         x_new = np.empty(kn.N_X)
@@ -269,7 +274,8 @@ class Vehicle:
         observer.model.linearise.steady_state, on this kernel so every modification is included):
         unknowns q1-q4, steer, wheel spins, lateral ground speed, yaw rate, rear-wheel torque, steering
         torque and the 4 lagged slips; equations du/dt = 0 in the heading frame and d(slips)/dt = 0.
-        Sets the state (position x, y, heading yaw) and returns the torques."""
+        Sets the state (position x, y, heading yaw) and the held driver (clutch out, drive_mode 1 with
+        the steady rear-wheel and steering torques), and returns the torques."""
         bp = self.params
         q_ref = bp.q_reference()
         g = self.g
@@ -317,57 +323,44 @@ class Vehicle:
             raise SteadyStateError(f"{bp.file}: no steady state at {speed_mps:g} m/s, roll "
                                    f"{math.degrees(roll_rad):g} deg (largest residual {resid:.3g})")
         z = sol.x
-        build(z)
+        drv_ss = build(z)
         c, s = math.cos(yaw_rad), math.sin(yaw_rad)
         x = xs.copy()
         x[6], x[7], x[9] = x_m, y_m, yaw_rad
         x[17], x[18] = speed_mps * c - z[7] * s, speed_mps * s + z[7] * c
         self.x = x
+        self._drv = self._prepare(drv_ss)       # outputs() now see the steady state's own inputs
         self._valid = False
         return {"residual": resid, "drive_torque_nm": float(z[9]), "steer_torque_nm": float(z[10]),
                 "steer_rad": float(z[4]), "yaw_rate_radps": float(z[8]), "lateral_speed_mps": float(z[7])}
 
     # -- outputs ------------------------------------------------------------------------------
     def outputs(self, ref_point_a_m=None, position_point_a_m=None) -> dict:
-        """Truth quantities at the current state (with the last driver held): the truth-CSV names of
-        firmware_sim/outputs.py plus the IMU kinematics of A. Points on A are in the reference pose
-        (rear contact at the origin; default: the bike file's IMU point and the origin)."""
+        """Truth quantities at the current state with the last driver held (kernel.OUT_NAMES: the
+        truth-CSV names of firmware_sim/outputs.py and more, floats; OUT_VECTORS: angular velocity,
+        specific force at the reference point and angular acceleration of A, A axes, arrays), plus
+        engine_rpm and crank_rad. Points on A in the reference pose (rear contact at the origin);
+        defaults: the bike file's IMU point and the origin. Tyre forces: road on tyre, contact
+        frames, MF ISO-W; slip ratio kappa = (Omega r_e - Vx) / |Vx| relative to the axle's speed Vx
+        along the heading, slip angle atan(Vsy / |Vx|); the *_lagged ones are the relaxed slips that
+        produce the forces."""
         if not self._valid:
             self._evaluate(self._prepare(self._drv))
-        a = self._aux
         bp = self.params
         P = bp.points_ref["P"]
         r_imu = np.asarray(bp.r_imu_A if ref_point_a_m is None else np.asarray(ref_point_a_m) - P, float)
         r_pos = np.asarray(-P if position_point_a_m is None else np.asarray(position_point_a_m) - P, float)
-        pk = np.empty(15)
-        q, u = self.x[:11], self.x[11:22]
-        kn.point_kinematics(q, u, a[kn.A_UDOT:kn.A_UDOT + 11], self.p, a[kn.A_MU], r_imu, r_pos,
-                            self.env[kn.E_G], self.g * math.sin(self._grade_rad), self._road_pitch_rate, pk)
-        t = a[kn.A_TYRE:kn.A_TYRE + 10]
-        d = a[kn.A_DIAG:kn.A_DIAG + 4]
-        return {
-            "speed_mps": self.speed_mps, "roll_rad": q[8], "yaw_rad": q[9], "x_m": pk[6], "y_m": pk[7],
-            "steer_rad": q[10],
-            "fx_front_n": t[0], "fy_front_n": t[1], "fz_front_n": t[2],
-            "fx_rear_n": t[3], "fy_rear_n": t[4], "fz_rear_n": t[5],
-            "mx_front_nm": t[6], "mz_front_nm": t[7], "mx_rear_nm": t[8], "mz_rear_nm": t[9],
-            "slip_angle_front_rad": a[kn.A_SLIP + 1], "slip_angle_rear_rad": a[kn.A_SLIP + 3],
-            "slip_ratio_front": a[kn.A_SLIP], "slip_ratio_rear": a[kn.A_SLIP + 2],
-            "slip_angle_front_lagged_rad": self.x[23], "slip_angle_rear_lagged_rad": self.x[25],
-            "slip_ratio_front_lagged": self.x[22], "slip_ratio_rear_lagged": self.x[24],
-            "fork_extension_m": q[0], "swingarm_rad": q[1], "tyre_defl_front_m": q[2], "tyre_defl_rear_m": q[3],
-            "wheel_front_rad": q[4], "wheel_rear_rad": q[5], "rear_contact_x_m": q[6], "rear_contact_y_m": q[7],
-            "wheel_front_radps": u[4], "wheel_rear_radps": u[5], "roll_rate_radps": u[8],
-            "yaw_rate_radps": u[9], "steer_rate_radps": u[10],
-            "pitch_rad": pk[11] - self._grade_rad, "pitch_frame_mu_rad": a[kn.A_MU], "z_point_m": pk[8],
-            "omega_a_radps": pk[12:15].copy(), "specific_force_ref_a_mps2": pk[0:3].copy(),
-            "alpha_a_radps2": pk[3:6].copy(),
-            "engine_rpm": self.engine_rpm(), "engine_torque_nm": d[1], "rear_drive_torque_nm": d[2],
-            "crank_rad": self.crank_rad, "steer_torque_nm": a[kn.A_UIN + 19],
-            "drag_n": a[kn.A_UIN + 7], "lift_n": a[kn.A_UIN + 6],
-            "camber_front_rad": a[kn.A_KIN + KIN["camber_front_rad"]],
-            "camber_rear_rad": a[kn.A_KIN + KIN["camber_rear_rad"]],
-        }
+        vec = np.empty(kn.N_OUT)
+        kn.truth_vector(self.x, self._aux, self.p, r_imu, r_pos, self.env[kn.E_G],
+                        self.g * math.sin(self._grade_rad), self._road_pitch_rate, self._grade_rad, vec)
+        out = dict(zip(kn.OUT_NAMES, vec[:kn.N_OUT_SCALAR].tolist()))
+        n = kn.N_OUT_SCALAR
+        out["omega_a_radps"] = vec[n:n + 3]
+        out["specific_force_ref_a_mps2"] = vec[n + 3:n + 6]
+        out["alpha_a_radps2"] = vec[n + 6:n + 9]
+        out["engine_rpm"] = self.engine_rpm()
+        out["crank_rad"] = self.crank_rad
+        return out
 
 
 __all__ = ["Vehicle", "VehicleState", "SteadyStateError", "DRIVER_NAMES", "N_DRIVER"]

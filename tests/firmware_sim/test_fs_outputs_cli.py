@@ -70,7 +70,9 @@ def test_cli_list_effects(capsys):
         assert name in out
 
 
-def test_cli_simulate_without_plant_says_so(tmp_path, capsys):
+def test_cli_simulate_without_plant_says_so(tmp_path, capsys, monkeypatch):
+    import firmware_sim.cli as cli
+    monkeypatch.setattr(cli, "_plant_factory", lambda: None)      # as before firmware_sim/plant.py existed
     rc = main(["simulate", "--scenario", "lap", "--laps", "1", "--effect", "aero_drag:scale=1.2",
                "--out", str(tmp_path / "x.csv")])
     err = capsys.readouterr().err

@@ -234,16 +234,19 @@ def test_lap_rider_commands_along_the_plan(track, params):
         obs = RiderObservation(t, x, y, track.heading(s), v, float(np.interp(s, plan.s_m, plan.roll_rad)), 0.0, rpm)
         c = rider.command(t, obs)
         gear = c.gear
+        s_spd = (s + v * rider.c.get("speed_preview_s", 0.0)) % track.length_m   # he anticipates the plan
         log.append((t, s, c.throttle, c.brake_front_bar, c.brake_rear_bar, c.gear, c.clutch,
-                    float(np.interp(s, plan.s_m, plan.ax_mps2))))
+                    float(np.interp(s_spd, plan.s_m, plan.ax_mps2))))
     a = np.array(log)
     t, s, thr, bf, br, g, clutch, ax = a.T
     assert rider.lap == 1 and rider.distance_m == pytest.approx(track.length_m, abs=20.0)
     braking = bf > 1.0
     assert braking.any() and np.all(ax[braking] < 0)              # brakes only where the plan slows
-    assert bf.max() > 20.0 and br.max() > 0.0                     # ~1 g needs ~25 bar front
+    assert bf.max() > 12.0 and br.max() > 0.0                     # 8 m/s^2 of brakes: ~16 bar front
     assert thr.max() > 0.8
-    assert set(np.unique(thr[braking])) <= {0.0, 0.3}               # only the down-shift blips while braking
+    # while braking: the down-shift blips, or the small opening that holds engine braking at his limit
+    blip = np.isclose(thr[braking], 0.3)
+    assert np.all(blip | (thr[braking] < 0.05))
     ups = np.flatnonzero(np.diff(g) > 0) + 1
     downs = np.flatnonzero(np.diff(g) < 0) + 1
     assert len(ups) >= 3 and len(downs) >= 3

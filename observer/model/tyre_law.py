@@ -21,8 +21,7 @@ import math
 import numpy as np
 
 from observer.model.kane import KIN
-
-V_MIN_MPS = 0.5
+from observer.model.linear_tyre import V_MIN_MPS   # one speed floor for both tyre laws' slip denominators
 
 
 def forces_for(params):

@@ -24,6 +24,14 @@ mcap:
   chunk_size_bytes: 262144               # chunk target size; a killed daemon loses at most the open chunk
   flush_period_s: 0.5                    # also close the open chunk this often (bounds loss on SIGKILL)
   compression: zstd                      # zstd | lz4 | none
+  zstd_level: 1                          # 1: ~1.7 us/tick of 800 Hz JSON at ~7x; 3 (zstd default): ~2.8 us, ~6x
+  # Log rate of each per-sample topic in ticks per message (1 = every 800 Hz sample), on the ticks
+  # where floor(tick / n) advances (like the CAN schedule); log time = sample time always.
+  # Estimates at the rates they go out on CAN (what the ECU sees); 1 logs every 800 Hz estimate, at
+  # about 2.5 us a tick more for 19 estimates (motobs estimate gives every sample offline).
+  raw_every_ticks: 1                     # /logger/raw: the complete input record, every sample
+  estimate_every_ticks: 4                # /observer/estimate at 200 Hz = OBS_TYRE_*/OBS_MOTION/OBS_SLIP (5 ms)
+  tc_abs_every_ticks: 2                  # /observer/tc_abs at 400 Hz = OBS_TC_ABS (2.5 ms)
 
 observer:
   core: kinematic                        # factory name in observer.api.CORE_FACTORIES

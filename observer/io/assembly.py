@@ -82,40 +82,47 @@ _FRESH_CACHE_MAX = 4096   # distinct fresh masks kept as ready bool arrays (a cl
 class _Frame:
     """Per frame ID: what the assembler needs to file it, resolved once."""
 
-    __slots__ = ("codec", "kind", "length", "extended", "decode", "store", "mask", "bit", "name")
+    __slots__ = ("codec", "kind", "length", "extended", "decode", "file", "mask", "bit", "name")
 
-    def __init__(self, codec, kind: int, store, mask: int, bit: int):
+    def __init__(self, codec, kind: int, file, mask: int, bit: int):
         self.codec = codec
         self.kind = kind
         self.length = codec.length
         self.extended = codec.is_extended
         self.decode = codec.decode
-        self.store = store
+        self.file = file       # file(payload, vals) -> (good_bits, bad); decodes as codec.decode does
         self.mask = mask       # fresh bits of this frame's channels
         self.bit = bit         # fast frames: bit in the tick's received mask
         self.name = codec.name
 
 
-def _compile_store(name: str, positions: tuple[int, ...], lo: list[float], hi: list[float]):
-    """store(decoded, vals) -> (good_bits, bad): file decoded values into vals at positions.
+def _compile_file(codec, positions: tuple[int, ...], lo: list[float], hi: list[float]):
+    """file(payload, vals) -> (good_bits, bad): decode a frame and file its values into vals.
 
-    A value inside [lo, hi] (channels.yaml) is stored and its bit set in good_bits; any other
-    value (NaN included) is not stored and listed in bad as (position, value).
+    Decoding is the codec's own generated arithmetic (FrameCodec.decode_source); a value inside
+    [lo, hi] (channels.yaml) is stored and its bit set in good_bits; any other value (NaN
+    included) is not stored and listed in bad as (position, value). A codec without a compiled
+    layout decodes through FrameCodec.decode (cantools), with the same filing.
     """
-    n = len(positions)
-    lines = ["def store(v, vals):", f"    {', '.join(f'x{k}' for k in range(n))}, = v",
-             "    good = 0", "    bad = None"]
+    if codec.compiled:
+        unpack, terms, namespace = codec.decode_source()
+        lines = ["def file(data, vals):", f"    {unpack}"]
+    else:
+        terms, namespace = [f"v[{k}]" for k in range(len(positions))], {"_decode": codec.decode}
+        lines = ["def file(data, vals):", "    v = _decode(bytes(data))"]
+    lines += ["    good = 0", "    bad = None"]
     for k, j in enumerate(positions):
-        lines += [f"    if {literal(float(lo[j]))} <= x{k} <= {literal(float(hi[j]))}:",
-                  f"        vals[{j}] = x{k}",
+        lines += [f"    x = {terms[k]}",
+                  f"    if {literal(float(lo[j]))} <= x <= {literal(float(hi[j]))}:",
+                  f"        vals[{j}] = x",
                   f"        good |= {1 << j}",
                   "    else:",
                   "        if bad is None:",
                   "            bad = []",
-                  f"        bad.append(({j}, x{k}))"]
+                  f"        bad.append(({j}, x))"]
     lines.append("    return good, bad")
-    fn = compile_function("store", "\n".join(lines) + "\n", {})
-    fn.__doc__ = f"{name}: range-check and file decoded values (generated)."
+    fn = compile_function("file", "\n".join(lines) + "\n", namespace)
+    fn.__doc__ = f"{codec.name}: decode, range-check and file into the held values (generated)."
     return fn
 
 
@@ -147,7 +154,7 @@ class TickAssembler:
             pos = tuple(layout.channel_index[c.frame_id])
             mask = sum(1 << j for j in pos)
             kind = _FAST if c.frame_id in fast_bit else _SLOW
-            self._frames[c.frame_id] = _Frame(c, kind, _compile_store(c.name, pos, self.lo, self.hi), mask,
+            self._frames[c.frame_id] = _Frame(c, kind, _compile_file(c, pos, self.lo, self.hi), mask,
                                               fast_bit.get(c.frame_id, 0))
         self._fast = tuple(self._frames[c.frame_id] for c in layout.fast)
         self._fresh_cache: dict[int, np.ndarray] = {}
@@ -190,12 +197,14 @@ class TickAssembler:
             c.wrong_dlc += 1
             self.on_event("wrong_dlc", f"{fr.name} (0x{fid:X}): DLC {len(data)}, DBC says {fr.length}")
             return []
-        try:
-            decoded = fr.decode(data)
-        except Exception as exc:  # a codec failure must never stop the daemon
-            c.decode_errors += 1
-            self.on_event("decode_error", f"{fr.name} (0x{fid:X}): {exc}")
-            return []
+        if not fr.codec.compiled:   # cantools can fail on a payload: check before anything else
+            try:
+                fr.decode(bytes(data))
+            except Exception as exc:  # a codec failure must never stop the daemon
+                c.decode_errors += 1
+                self.on_event("decode_error", f"{fr.name} (0x{fid:X}): {exc}")
+                return []
+        # (a compiled layout decodes any payload of the right length: filed below, in one pass)
         ts = msg.timestamp
         out: list[Sample] = []
         kind = fr.kind
@@ -214,7 +223,7 @@ class TickAssembler:
                 c.late_frames += 1
                 self.on_event("late_frame", f"{fr.name} (0x{fid:X}) {1e3 * (ts - self._tick_ts):.3f} ms after its tick")
             self._received |= bit
-            good, bad = fr.store(decoded, self._vals)
+            good, bad = fr.file(data, self._vals)
             self._bits = (self._bits & ~fr.mask) | good
             if bad is not None:
                 self._out_of_range(fr, fid, bad)
@@ -227,10 +236,10 @@ class TickAssembler:
         if kind == _TICK:
             if self._open:
                 out = out + self._close()
-            self._open_tick(decoded[0], ts)
+            self._open_tick(fr.decode(data)[0], ts)
             return out
         # slow frame: fresh in the open tick, or in the next one if between ticks
-        good, bad = fr.store(decoded, self._vals)
+        good, bad = fr.file(data, self._vals)
         if self._open:
             self._bits = (self._bits & ~fr.mask) | good
             if ts - self._tick_ts > self.late_after:

@@ -1,20 +1,49 @@
-"""`motobs bench` metrics of the foundation I/O (observer/io): codec, assembly, daemon, pipeline."""
+"""`motobs bench` metrics of the foundation I/O (observer/io): codec, assembly, daemon, pipeline.
+
+Per-tick figures are microseconds per 800 Hz tick of a 5 s synthetic log (about 5.15 frames a
+tick), best of a few runs (the machine is shared; the best run is the least disturbed one):
+
+* ``io_daemon_tick_us`` / ``io_daemon_mcap_tick_us``: ``Daemon.process_message`` over frames
+  already received (decode, assemble, core step, encode outputs, MCAP), without and with MCAP;
+  ``io_daemon_path_us`` is the MCAP figure less the core step (the I/O path alone).
+* the in-process pipeline's two halves, separately, on python-can's virtual bus:
+  ``io_replay_tick_us`` (replay_to_bus sending every frame; a receiving bus attached) and
+  ``io_daemon_run_tick_us`` (``Daemon.run`` with MCAP receiving the same frames from the bus and
+  sending its outputs on it). With one GIL the pipeline costs about their sum per tick.
+* ``daemon_realtime_factor``: both halves together (``run_pipeline --max``, MCAP on);
+  ``latency_p50_ms`` / ``latency_p99_ms``: frame-in to outputs-sent, paced in real time.
+"""
 from __future__ import annotations
 
 import tempfile
+import threading
+import time
 from pathlib import Path
+
+import numpy as np
 
 from observer.bench import time_call
 
 
+def _best_per_tick(make, run, n_ticks: int, repeats: int = 3) -> tuple[float, object]:
+    """Best wall time per tick of run(make()) over repeats (set-up excluded); returns (us, last state)."""
+    best, state = float("inf"), None
+    for _ in range(repeats):
+        state = make()
+        t0 = time.perf_counter()
+        run(state)
+        best = min(best, time.perf_counter() - t0)
+    return best / n_ticks * 1e6, state
+
+
 def run_bench() -> dict[str, float]:
+    from observer.io.assembly import TickAssembler
     from observer.io.csvlog import read_log, write_log
     from observer.io.daemon import Daemon
     from observer.io.layout import logger_layout
-    from observer.io.pipeline import run_pipeline
-    from observer.io.replay import encode_log, iter_messages
+    from observer.io.pipeline import run_pipeline, virtual_bus
+    from observer.io.replay import encode_log, iter_messages, replay_to_bus
     from observer.io.synthetic import synthetic_log
-    from observer.io.assembly import TickAssembler
 
     out: dict[str, float] = {}
     layout = logger_layout()
@@ -30,29 +59,59 @@ def run_bench() -> dict[str, float]:
         csv5 = tmp / "bench5.csv"
         write_log(csv5, synthetic_log(5.0, seed=9))
         log = read_log(csv5)
-        out["io_csv_read_rows_per_s"] = log.n_rows / time_call(lambda: read_log(csv5), min_time_s=0.3, warmup=1)
-        msgs = list(iter_messages(encode_log(log, layout)))
+        n = log.n_rows
+        out["io_csv_read_rows_per_s"] = n / time_call(lambda: read_log(csv5), min_time_s=0.3, warmup=1)
+        plan = encode_log(log, layout)
+        msgs = list(iter_messages(plan))
 
-        def assemble():
-            asm = TickAssembler(layout)
+        def assemble(asm):
             for m in msgs:
                 asm.push(m)
-        out["io_assemble_tick_us"] = time_call(assemble, min_time_s=0.3, warmup=1) / log.n_rows * 1e6
+        out["io_assemble_tick_us"], _ = _best_per_tick(lambda: TickAssembler(layout), assemble, n)
 
-        def daemon_offline():
-            d = Daemon(send=lambda m: None)
-            for m in msgs:
-                d.process_message(m)
-        out["io_daemon_tick_us"] = time_call(daemon_offline, min_time_s=0.5, warmup=1) / log.n_rows * 1e6
-
-        def daemon_offline_mcap():
-            d = Daemon(send=lambda m: None, mcap_path=tmp / "offline.mcap")
+        def process(d):
             for m in msgs:
                 d.process_message(m)
             d.close()
-        out["io_daemon_mcap_tick_us"] = time_call(daemon_offline_mcap, min_time_s=0.5, warmup=1) / log.n_rows * 1e6
+        out["io_daemon_tick_us"], _ = _best_per_tick(lambda: Daemon(send=lambda m: None), process, n)
+        out["io_daemon_mcap_tick_us"], d = _best_per_tick(
+            lambda: Daemon(send=lambda m: None, mcap_path=tmp / "offline.mcap"), process, n)
+        out["io_core_step_us"] = float(np.mean(d.stats.step_s)) * 1e6
+        out["io_daemon_path_us"] = out["io_daemon_mcap_tick_us"] - out["io_core_step_us"]
         # daemon alone (frames already received): log time / processing time
         out["daemon_offline_realtime_factor"] = layout.channels.period_s / (out["io_daemon_mcap_tick_us"] * 1e-6)
+
+        # the two halves of the in-process pipeline, one at a time, on a virtual bus
+        buses = []
+
+        def bus_pair():
+            name = f"motobs-bench-{len(buses)}-{time.monotonic_ns()}"
+            pair = (virtual_bus(name, sender=True), virtual_bus(name))
+            buses.extend(pair)
+            return pair
+        try:
+            pairs = []
+
+            def replay(pair):
+                replay_to_bus(plan, pair[0], speed=None)
+                pairs.append(pair)
+            out["io_replay_tick_us"], _ = _best_per_tick(bus_pair, replay, n)
+
+            def make_run():
+                tx, rx = pairs.pop()
+                while tx.recv(timeout=0) is not None:
+                    pass
+                return Daemon(mcap_path=tmp / "run.mcap"), rx
+
+            def run(state):
+                daemon, rx = state
+                stop = threading.Event()
+                daemon.run(rx, stop, on_sample=lambda s, e: stop.set() if daemon.stats.samples >= n else None)
+                daemon.close()
+            out["io_daemon_run_tick_us"], _ = _best_per_tick(make_run, run, n)
+        finally:
+            for b in buses:
+                b.shutdown()
 
         # replay and daemon in one process (GIL shared), --max, with MCAP: what `motobs run --replay --max` does
         s = run_pipeline(csv5, tmp / "bench.mcap", speed=None)

@@ -73,6 +73,10 @@ class DaemonConfig:
     mcap_chunk_size_bytes: int
     mcap_flush_period_s: float
     mcap_compression: str
+    mcap_zstd_level: int
+    mcap_raw_every_ticks: int
+    mcap_estimate_every_ticks: int
+    mcap_tc_abs_every_ticks: int
     core: str
     observer_node: ConfigNode = field(repr=False, compare=False)
 
@@ -106,6 +110,10 @@ def load_daemon_config(path: str | Path | None = None) -> DaemonConfig:
         mcap_chunk_size_bytes=mcap.integer("chunk_size_bytes", ge=1024),
         mcap_flush_period_s=mcap.number("flush_period_s", gt=0),
         mcap_compression=mcap.string("compression", choices=("zstd", "lz4", "none")),
+        mcap_zstd_level=mcap.integer("zstd_level", ge=1, le=22),
+        mcap_raw_every_ticks=mcap.integer("raw_every_ticks", ge=1),
+        mcap_estimate_every_ticks=mcap.integer("estimate_every_ticks", ge=1),
+        mcap_tc_abs_every_ticks=mcap.integer("tc_abs_every_ticks", ge=1),
         core=obs.string("core", choices=tuple(sorted(CORE_FACTORIES))),
         observer_node=obs,
     )
@@ -193,7 +201,8 @@ class Daemon:
         self.mcap: McapLogger | None = None
         if mcap_path is not None:
             self.mcap = McapLogger(mcap_path, chunk_size_bytes=cfg.mcap_chunk_size_bytes,
-                                   flush_period_s=cfg.mcap_flush_period_s, compression=cfg.mcap_compression)
+                                   flush_period_s=cfg.mcap_flush_period_s, compression=cfg.mcap_compression,
+                                   zstd_level=cfg.mcap_zstd_level)
             self._raw_keys = ("t_s", "tick", "flags", "fresh_mask") + self.channels.names
             self._ch_raw = self.mcap.add_topic(TOPIC_RAW, json_schema("motobs.LoggerRaw", self._raw_keys,
                                                                       ("tick", "flags", "fresh_mask")))
@@ -206,6 +215,9 @@ class Daemon:
                 ("alive_counter", "state", "faults") + FAULT_SIGNALS))
         self._fresh_weights = 1 << np.arange(len(self.channels), dtype=np.int64)
         self._fresh_masks: dict[bytes, int] = {}   # Sample.fresh bytes -> fresh_mask int (a few masks recur)
+        self._log_every = (cfg.mcap_raw_every_ticks, cfg.mcap_estimate_every_ticks, cfg.mcap_tc_abs_every_ticks)
+        self._log_slots = [None, None, None]       # last logged slot (tick // every) of raw, estimate, tc_abs
+        self._fault_word_mask = (1 << len(FAULT_SIGNALS)) - 1
 
     # -- events -----------------------------------------------------------------------------
     _EVENT_FAULT = {"unknown_id": "fault_unknown_id", "wrong_dlc": "fault_wrong_dlc",
@@ -230,9 +242,12 @@ class Daemon:
         self._last_rx_wall = now
         self._last_msg_ts = msg.timestamp
         if self._bus_silent:
-            self._bus_silent = False
-            log.info("bus active again after %.3f s of silence", now - self._silent_since)
+            self._bus_active_again(now)
         return [self._handle_sample(s, now) for s in self.assembler.push(msg)]
+
+    def _bus_active_again(self, now: float) -> None:
+        self._bus_silent = False
+        log.info("bus active again after %.3f s of silence", now - self._silent_since)
 
     def poll(self, now: float | None = None, bus_time: float | None = None) -> list[tuple[Sample, dict]]:
         """Periodic work when idle or between frames: close stale ticks, bus silence, status frame."""
@@ -355,10 +370,14 @@ class Daemon:
             base = self._last_sample_t if self._last_sample_t is not None else 0.0
             t = max(self._last_status_t, base + max(0.0, now - self._last_sample_wall))
             self._last_status_t = t
-            faults = sum(d[n] << i for i, n in enumerate(FAULT_SIGNALS))
+            faults = (self._fault_latch | (1 if self._bus_silent else 0)) & self._fault_word_mask
             rec = {"t_s": t, "alive_counter": d["obs_alive_counter"], "state": d["obs_state"], "faults": faults}
-            rec.update({n: d[n] for n in FAULT_SIGNALS})
-            rec.update({k: v for k, v in self.assembler.counters.as_dict().items() if isinstance(v, int)})
+            for n in FAULT_SIGNALS:
+                rec[n] = d[n]
+            counters = self.assembler.counters
+            rec.update(counters.__dict__)                # the int counters; the per-channel dict is not logged
+            del rec["out_of_range_by_channel"]
+            rec["bad_frames"] = counters.bad_frames
             rec["frames_out"] = self.stats.frames_out
             rec["core_errors"] = self.stats.core_errors
             rec["mcap_errors"] = self.stats.mcap_errors
@@ -377,19 +396,30 @@ class Daemon:
         return mask
 
     def _log_sample(self, sample: Sample, est: dict, step: float) -> None:
-        """/logger/raw, /observer/estimate, /observer/tc_abs for one sample (log time = sample time)."""
+        """/logger/raw, /observer/estimate, /observer/tc_abs of one sample, each when due at its
+        rate (mcap.*_every_ticks); log time = sample time."""
         m = self.mcap
         t, tick = sample.t_s, sample.tick
-        raw = dict(zip(self._raw_keys, (t, tick, sample.flags, self._fresh_mask(sample.fresh),
-                                        *sample.values.tolist())))
-        m.log_json(self._ch_raw, t, to_json(raw))
-        e = {"t_s": t, "tick": tick, "step_us": step * 1e6}
-        e.update(est)
-        m.log_json(self._ch_estimate, t, to_json(e))
-        tc = {"t_s": t, "tick": tick}
-        for k in TC_ABS_FIELDS:
-            tc[k] = est[k]
-        m.log_json(self._ch_tc_abs, t, to_json(tc))
+        every, slots = self._log_every, self._log_slots
+        slot = tick // every[0]
+        if slot != slots[0]:
+            slots[0] = slot
+            raw = dict(zip(self._raw_keys, (t, tick, sample.flags, self._fresh_mask(sample.fresh),
+                                            *sample.values.tolist())))
+            m.log_json(self._ch_raw, t, to_json(raw))
+        slot = tick // every[1]
+        if slot != slots[1]:
+            slots[1] = slot
+            e = {"t_s": t, "tick": tick, "step_us": step * 1e6}
+            e.update(est)
+            m.log_json(self._ch_estimate, t, to_json(e))
+        slot = tick // every[2]
+        if slot != slots[2]:
+            slots[2] = slot
+            tc = {"t_s": t, "tick": tick}
+            for k in TC_ABS_FIELDS:
+                tc[k] = est[k]
+            m.log_json(self._ch_tc_abs, t, to_json(tc))
 
     # -- loop -------------------------------------------------------------------------------
     def run(self, bus: can.BusABC, stop_event: threading.Event, *, max_duration_s: float | None = None,
@@ -404,16 +434,23 @@ class Daemon:
             self._send = bus.send
         t_end = None if max_duration_s is None else time.perf_counter() + max_duration_s
         timeout = self.config.recv_timeout_s
+        recv, push, handle, clock = bus.recv, self.assembler.push, self._handle_sample, time.perf_counter
         try:
             while not stop_event.is_set():
                 try:
-                    msg = bus.recv(timeout=timeout)
+                    msg = recv(timeout=timeout)
                 except can.CanError as exc:
                     self._rlog("recv_error", str(exc))
                     msg = None
-                now = time.perf_counter()
+                now = clock()
                 if msg is not None:
-                    for s, e in self.process_message(msg, now):
+                    # process_message(msg, now), inlined: this runs for every frame
+                    self._last_rx_wall = now
+                    self._last_msg_ts = msg.timestamp
+                    if self._bus_silent:
+                        self._bus_active_again(now)
+                    for sample in push(msg):
+                        s, e = handle(sample, now)
                         if on_sample:
                             on_sample(s, e)
                     # poll(now) right after a frame: the bus is not silent, so only the status is due

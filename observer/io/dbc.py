@@ -113,14 +113,20 @@ class FrameCodec:
         self._fmt = self._struct_format(message)
         self._struct = struct.Struct(self._fmt) if self._fmt else None
         self.np_dtype = self._numpy_dtype() if self._fmt else None
+        # raw digits <-> payload: struct for byte-aligned layouts, generated shifts and masks on the
+        # payload as one integer for any other integer layout (e.g. OBS_STATUS's 1- and 4-bit fields)
+        if self._struct is not None:
+            self._pack, self._unpack = self._struct.pack, self._struct.unpack
+        else:
+            self._pack, self._unpack = self._compile_bit_layout(message)
         self._scale_t = tuple(float(x) for x in self._scale)
         self._offset_t = tuple(float(x) for x in self._offset)
         self._sna_any = any(s.sna is not None for s in specs)
-        # The hot paths: generated straight-line code for struct layouts, generic code otherwise.
-        self.decode = self._compile_decode() if self._struct is not None else self._decode_generic
-        self.encode = self._compile_encode() if self._struct is not None else self._encode_generic
-        self.encode_mapping = (self._compile_encode(from_mapping=True) if self._struct is not None
-                               else self._encode_mapping_generic)
+        # The hot paths: generated straight-line code, generic (cantools) code where no layout compiled.
+        compiled = self._pack is not None
+        self.decode = self._compile_decode() if compiled else self._decode_generic
+        self.encode = self._compile_encode() if compiled else self._encode_generic
+        self.encode_mapping = self._compile_encode(from_mapping=True) if compiled else self._encode_mapping_generic
 
     # -- layout -----------------------------------------------------------------------------
     def _struct_format(self, message) -> str | None:
@@ -144,6 +150,49 @@ class FrameCodec:
             return None
         return fmt + "x" * (self.length - pos)
 
+    def _compile_bit_layout(self, message):
+        """(pack(*raw) -> bytes, unpack(data) -> raw tuple) by shifts and masks, or (None, None).
+
+        The payload as one integer: X = int.from_bytes(data, "big") for big-endian (Motorola)
+        signals, whose DBC start bit s is the MSB (byte s // 8, bit s % 8), so the MSB sits
+        8 (s // 8) + 7 - s % 8 bits from the left and the field spans length bits to the right of it;
+        int.from_bytes(data, "little") for little-endian (Intel) signals, whose start bit is the LSB.
+        """
+        nbits = 8 * self.length
+        fields = []
+        for s in message.signals:
+            if s.byte_order == "big_endian":
+                msb = 8 * (s.start // 8) + 7 - s.start % 8
+                shift = nbits - (msb + s.length)
+                order = "big"
+            else:
+                shift, order = s.start, "little"
+            if shift < 0 or shift + s.length > nbits:
+                return None, None
+            fields.append((order, shift, (1 << s.length) - 1, s.length, bool(s.is_signed)))
+        orders = sorted({f[0] for f in fields})
+        n = len(fields)
+        un = ["def unpack(data):"] + [f"    x_{o} = int.from_bytes(data, {o!r})" for o in orders]
+        pk = [f"def pack({', '.join(f'r{j}' for j in range(n))}):"]
+        parts = {o: [] for o in orders}
+        for j, (order, shift, mask, length, signed) in enumerate(fields):
+            un.append(f"    r{j} = (x_{order} >> {shift}) & {mask:#x}")
+            if signed:
+                un.append(f"    if r{j} & {1 << (length - 1):#x}:")
+                un.append(f"        r{j} -= {1 << length:#x}")
+            parts[order].append(f"((r{j} & {mask:#x}) << {shift})")
+        un.append(f"    return ({', '.join(f'r{j}' for j in range(n))},)")
+        for o in orders:
+            pk.append(f"    x_{o} = {' | '.join(parts[o]) or '0'}")
+        if len(orders) == 1:
+            pk.append(f"    return x_{orders[0]}.to_bytes({self.length}, {orders[0]!r})")
+        else:  # both orders in one frame: OR the two byte images
+            pk.append(f"    return (x_big | int.from_bytes(x_little.to_bytes({self.length}, 'little'), 'big'))"
+                      f".to_bytes({self.length}, 'big')")
+        unpack = compile_function("unpack", "\n".join(un) + "\n", {})
+        pack = compile_function("pack", "\n".join(pk) + "\n", {})
+        return pack, unpack
+
     def _numpy_dtype(self) -> np.dtype:
         names, formats, offsets = [], [], []
         pos = 0
@@ -158,7 +207,13 @@ class FrameCodec:
 
     @property
     def fast(self) -> bool:
+        """True for a byte-aligned struct layout (every logger frame)."""
         return self._struct is not None
+
+    @property
+    def compiled(self) -> bool:
+        """True when encode/decode are generated code (struct or bit layout), not cantools."""
+        return self._pack is not None
 
     @property
     def resolution(self) -> np.ndarray:
@@ -189,20 +244,24 @@ class FrameCodec:
         return raw, sat
 
     # -- generated fast paths (struct layouts) -----------------------------------------------
-    def _compile_decode(self) -> Callable[[bytes], list[float]]:
-        """decode(data) for a struct layout: unpack, then raw * scale + offset per signal (SNA -> NaN)."""
+    def decode_source(self) -> tuple[str, list[str], dict]:
+        """Generated-code pieces of decode: (unpack line into r0..rn-1, one physical-value
+        expression per signal, the globals they need). Also used by the tick assembler."""
         n = len(self.signals)
-        raws = [f"r{j}" for j in range(n)]
         terms = []
         for j, spec in enumerate(self.signals):
             term = f"r{j} * {literal(spec.scale)} + {literal(spec.offset)}"
             if spec.sna is not None:
                 term = f"(_nan if r{j} == {literal(spec.sna)} else {term})"
             terms.append(term)
-        src = (f"def decode(data):\n"
-               f"    {', '.join(raws)}, = _unpack(data)\n"
-               f"    return [{', '.join(terms)}]\n")
-        fn = compile_function("decode", src, {"_unpack": self._struct.unpack, "_nan": math.nan})
+        unpack = f"{', '.join(f'r{j}' for j in range(n))}, = _unpack(data)"
+        return unpack, terms, {"_unpack": self._unpack, "_nan": math.nan}
+
+    def _compile_decode(self) -> Callable[[bytes], list[float]]:
+        """decode(data): unpack raw digits, then raw * scale + offset per signal (SNA -> NaN)."""
+        unpack, terms, namespace = self.decode_source()
+        src = f"def decode(data):\n    {unpack}\n    return [{', '.join(terms)}]\n"
+        fn = compile_function("decode", src, namespace)
         fn.__doc__ = f"{self.name}: payload -> physical values in signal order (generated)."
         return fn
 
@@ -237,7 +296,7 @@ class FrameCodec:
                 lines.append(f"        raise ValueError({self.name + '.' + spec.name + ': NaN cannot be encoded (signal has no SNA value)'!r})")
         lines.append(f"    return _pack({', '.join(f'r{j}' for j in range(n))})")
         fn = compile_function("encode", "\n".join(lines) + "\n",
-                              {"_pack": self._struct.pack, "_as_float": as_float, "_inf": math.inf})
+                              {"_pack": self._pack, "_as_float": as_float, "_inf": math.inf})
         fn.__doc__ = (f"{self.name}: {'mapping signal name -> value' if from_mapping else 'values in signal order'}"
                       " -> payload (generated).")
         return fn
@@ -246,7 +305,8 @@ class FrameCodec:
     def _encode_generic(self, values: Sequence[float]) -> bytes:
         """Physical values in signal order -> payload bytes (quantised, saturated; NaN -> SNA).
 
-        ``encode`` is this (or, for struct layouts, generated code doing the same arithmetic).
+        ``encode`` is this where no layout compiled; otherwise generated code doing the same
+        arithmetic (this generic path, packing by struct or cantools, is the tests' reference).
         """
         raw = []
         for v, spec in zip(values, self.signals):
@@ -257,9 +317,15 @@ class FrameCodec:
                 continue
             r = round((v - spec.offset) / spec.scale)
             raw.append(spec.raw_lo if r < spec.raw_lo else spec.raw_hi if r > spec.raw_hi else r)
-        return self.pack_raw(raw)
+        return self._pack_generic(raw)
 
     def pack_raw(self, raw: Sequence[int]) -> bytes:
+        """Raw digits in signal order -> payload."""
+        if self._pack is not None:
+            return self._pack(*raw)
+        return self._pack_generic(raw)
+
+    def _pack_generic(self, raw: Sequence[int]) -> bytes:
         if self._struct is not None:
             return self._struct.pack(*raw)
         data = dict(zip(self.signal_names, (int(r) for r in raw)))
@@ -275,7 +341,8 @@ class FrameCodec:
     def _decode_generic(self, data: bytes) -> list[float]:
         """Payload -> physical values in signal order (SNA -> NaN). len(data) must equal the DLC.
 
-        ``decode`` is this (or, for struct layouts, generated code doing the same arithmetic).
+        ``decode`` is this where no layout compiled; otherwise generated code doing the same
+        arithmetic (this generic path, unpacking by struct or cantools, is the tests' reference).
         """
         if self._struct is not None:
             raw = self._struct.unpack(data)

@@ -88,12 +88,13 @@ class McapLogger:
     """Write JSON messages to an MCAP file; ``add_topic`` once, then ``log`` per message."""
 
     def __init__(self, path: str | Path, *, chunk_size_bytes: int = 262144, flush_period_s: float = 0.5,
-                 compression: str = "zstd", profile: str = "motobs"):
+                 compression: str = "zstd", zstd_level: int = 3, profile: str = "motobs"):
         if compression not in COMPRESSIONS:
             raise ValueError(f"mcap compression must be one of {', '.join(COMPRESSIONS)}, got {compression!r}")
         self.path = Path(path)
         self._fh = open(self.path, "wb")
-        self._writer = ChunkedMcapWriter(self._fh, chunk_size=chunk_size_bytes, compression=compression)
+        self._writer = ChunkedMcapWriter(self._fh, chunk_size=chunk_size_bytes, compression=compression,
+                                         zstd_level=zstd_level)
         self._writer.start(profile=profile, library="motobs")
         self._channels: dict[str, int] = {}
         self._topics: dict[int, str] = {}

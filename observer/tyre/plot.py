@@ -66,7 +66,7 @@ def plot_all(params: TyreParams, out_dir: str | Path, fz_n: float = 1500.0, vx_m
         r = mf62_steady(params, fz_n, 0.0, alpha, np.radians(g), vx_mps, mode=mode)
         a1.plot(np.degrees(alpha), r["mz"], label=f"gamma {g} deg")
         a2.plot(np.degrees(alpha), r["t"] * 1000, label=f"gamma {g} deg")
-    a1.set(ylabel="Mz (N m)", title=f"{name}: aligning moment and pneumatic trail, Fz {fz_n:.0f} N")
+    a1.set(ylabel="Mz (N m)", title=f"{name}: aligning moment and pneumatic trail\nFz {fz_n:.0f} N")
     a2.set(xlabel="slip angle alpha (deg)", ylabel="pneumatic trail t (mm)")
     for a in (a1, a2):
         a.grid(True)

@@ -96,8 +96,10 @@ class SensorSuite:
         self.steer_geom = SteeringDamperGeometry(s.number("arm_radius_mm", gt=0), s.number("damper_length_mm", gt=0))
 
     def _adc(self, section: str, full_scale_key: str = "full_scale_mm") -> AdcChannel:
+        """The section's ADC channel; a stroke channel (mm) must say where it was zeroed (raw_at_zero_mm)."""
         node = self.cfg.child(section)
-        zero = node.number("raw_at_zero_mm", ge=0) if "raw_at_zero_mm" in node else None
+        zero = node.number("raw_at_zero_mm", ge=0) if (full_scale_key == "full_scale_mm"
+                                                        or "raw_at_zero_mm" in node) else None
         return AdcChannel(node.number(full_scale_key, gt=0), self.bits, self.noise_digits, zero, 0.0)
 
     # -- the chain ----------------------------------------------------------------------------

@@ -309,3 +309,11 @@ def test_streaming_in_chunks_equals_the_batch_run(effects):
     for k in batch:
         np.testing.assert_array_equal(np.concatenate([p[k] for p in parts]), batch[k], err_msg=k)
     assert batch["wheel_front_radps"][-1] == 0.0 and batch["wheel_front_radps"].max() > 100   # stopped at 4.2 s
+
+
+def test_stroke_channel_without_its_zero_position_is_a_config_error():
+    from observer.config import ConfigError
+    data = copy.deepcopy(load_sensor_config().data)
+    del data["rear"]["raw_at_zero_mm"]
+    with pytest.raises(ConfigError, match=r"rear\.raw_at_zero_mm"):
+        SensorSuite(ORIGIN, 0, config=ConfigNode(data, "sensors.yaml")).stream()

@@ -5,7 +5,8 @@ Loop: the plant is stepped at 1600 Hz in chunks of ``chunk_s``; each chunk goes 
 logger (``LoggerStream.push``: the same samples as a batch run); the chunk's 800 Hz samples are
 quantised to frames (``observer.io.replay.encode_log``, as the sensor interface would) and each tick's
 burst is sent at ``start + t_tick`` against one fixed start (no accumulated drift; a late tick is sent
-at once and counted). The whole measured log and the truth can also be written at the end.
+at once and counted). With ``collect`` the measured columns that were sent are returned, for the CLI to
+write (``--out``: the measured log only; the truth is not kept in live mode).
 """
 from __future__ import annotations
 

@@ -59,9 +59,9 @@ _ORJSON_OPTIONS = orjson.OPT_SERIALIZE_NUMPY   # numpy scalars and arrays as num
 
 
 def _numpy_default(obj):
-    """orjson fallback for numpy scalars it does not take natively (e.g. np.bool_, np.float16)."""
-    if hasattr(obj, "item"):
-        return obj.item()
+    """Fallback for numpy objects an encoder does not take natively (np.float16, arrays in json)."""
+    if hasattr(obj, "tolist"):
+        return obj.tolist()        # numpy scalar -> Python number, array -> nested list
     raise TypeError(f"{type(obj).__name__} is not JSON serialisable")
 
 

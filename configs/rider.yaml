@@ -20,7 +20,7 @@ planning:
   roll_max_deg: 54.0             # bike roll limit (Fig. 4.23: Nutts Corner roll reached ~50 deg;
                                  # contact patch reaches the tread edge, 4.6); the closed-loop roll
                                  # target is clipped here
-  brake_decel_max_mps2: 8.0      # braking deceleration from the brakes, before drag and engine braking.
+  brake_decel_max_mps2: 7.0      # braking deceleration from the brakes, before drag and engine braking.
                                  # The stoppie limit of the total deceleration is ~1.2 g (truth plant:
                                  # CoM 0.688 m ahead of the rear contact, 0.557 m high -> 12.1 m/s^2
                                  # quasi-static); the plan adds aero + mechanical drag (up to 2 m/s^2)
@@ -95,7 +95,7 @@ controller:                      # closed loop (needs the plant; gains to be tun
   preview_s: 0.45                # the rider looks this far ahead (time) for curvature and roll
   speed_preview_s: 0.2           # the speed set-point is taken this far ahead on the plan (he anticipates
                                  # his own lever squeeze and roll-off)
-  brake_reserve_factor: 1.15     # braking torque at most this x the planned brake deceleration (catching
+  brake_reserve_factor: 1.05     # braking torque at most this x the planned brake deceleration (catching
                                  # up when late, still clear of the stoppie)
   speed_kp_nm_per_mps: 250.0     # PI on speed -> rear wheel torque demand (low gains, as 7.4)
   speed_ki_nm_per_m: 40.0
@@ -104,7 +104,7 @@ controller:                      # closed loop (needs the plant; gains to be tun
   brake_rear_nm_per_bar: 8.6     # (estimate: single 38 mm piston, mu 0.40, 95 mm radius)
   brake_front_share: 0.90        # fraction of braking torque asked of the front (the rear is light
                                  # under hard braking, and engine braking already acts on it)
-  brake_apply_rate_bar_per_s: 60.0    # how fast the rider squeezes the lever (release is immediate):
+  brake_apply_rate_bar_per_s: 40.0    # how fast the rider squeezes the lever (release is immediate):
                                  # 16 bar in ~0.27 s, about the pitch period (2.7 Hz), so the dive does
                                  # not overshoot onto the fork's bump rubber and lift the rear
   throttle_close_rate_per_s: 6.0 # rolling off: full to closed in ~0.17 s (opening is immediate)

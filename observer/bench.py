@@ -17,7 +17,8 @@ BENCH_MODULES: tuple[str, ...] = (
     "observer.estimator.bench",  # wheel-speed KF numba vs filterpy, TC/ABS, gyro correction, rider CoM
     "observer.io.bench_io",      # frame codec, tick assembly, daemon per tick, realtime factor, latency p99
     "observer.model.scheduled",  # model_step_us (scheduled 800 Hz step), model_nonlinear_kf_us, _udot_us
-    "firmware_sim.bench",        # sensor chain sim-s per wall-s, lap planning, rider loop, projection
+    "firmware_sim.bench",        # sensor chain sim-s per wall-s, lap planning, rider loop, projection,
+                                 # simulate_realtime_factor (truth plant lap with sensors), vehicle_rk4_step_us
     "observer.forces.bench",     # forces_u_in_us (whole Table 4.9 input stage, numba)
     "observer.estimator.thesis_bench",  # observer_step_us, observer_realtime_factor, thesis core in the daemon
 )

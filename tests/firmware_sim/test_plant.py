@@ -157,3 +157,69 @@ def test_road_grade_gravity_and_accelerometer(nominal):
         assert o["specific_force_ref_a_mps2"][0] == pytest.approx(want, abs=2e-3)
     for o, t in ((o0, 0.0), (o1, th)):       # attitude in the world: the frame pitch plus the grade
         assert o["pitch_rad"] == pytest.approx(-(o["pitch_frame_mu_rad"] + t), abs=1e-9)
+
+
+def _run(track, scenario, tmp_path=None, **kw):
+    from firmware_sim.rider import Rider
+    rider = Rider(track, seed=kw.pop("seed", 0), n_laps=kw.get("laps") or 1) if scenario == "lap" else ScenarioRider(scenario)
+    res = run_simulation(make_plant(track, None), rider, track, effects=[], seed=0, scenario=scenario,
+                         out_csv=None if tmp_path is None else f"{tmp_path}.csv", **kw)
+    return res, rider
+
+
+def test_roll_step_counter_steers_then_settles(track):
+    """7.4.2: roll 0 -> 50 deg at 20 m/s: steer left first (counter-steer, + about the axis) to lean
+    right, then into the turn; settles at the set-point with the steer pointing into the turn."""
+    res, rider = _run(track, "roll_step")
+    c = res.truth_columns
+    t, roll, steer = c["t_s"], np.degrees(c["roll_rad"]), np.degrees(c["steer_rad"])
+    early = (t > 0.2) & (t < 0.5)
+    assert steer[early].max() > 0.05                       # counter-steer to the left
+    assert roll[-1] == pytest.approx(50.0, abs=1.5)
+    assert steer[-1] < -0.3                                # settled: steering right, into the turn
+    assert roll.max() < 55.0                               # small overshoot
+
+
+def test_steady_turn_holds_roll_and_speed(track):
+    res, _ = _run(track, "steady_turn", max_duration_s=6.0)
+    c = res.truth_columns
+    late = c["t_s"] > 4.0
+    assert np.degrees(c["roll_rad"][late]) == pytest.approx(45.0, abs=0.5)
+    assert c["speed_mps"][late] == pytest.approx(20.0, abs=0.4)
+    # a right-hand turn: yaw decreasing, side forces to the right (ISO-W Fy < 0), the radius v / r
+    r = np.gradient(np.unwrap(c["yaw_rad"]), c["t_s"])[late]
+    assert np.all(r < 0) and np.all(c["fy_front_n"][late] < 0) and np.all(c["fy_rear_n"][late] < 0)
+    radius = 20.0 / abs(np.mean(r))
+    # v^2 / (g tan 45 deg) = 40.8 m for thin tyres; on the crowns the contacts move to the inside, so the
+    # bike leans more for a given radius (rider.py roll target), i.e. at 45 deg it turns wider
+    assert 40.8 < radius < 60.0
+
+
+def test_lap_rider_rides_a_lap(track):
+    """One lap of nutts_like on the truth plant: no fall, roll inside the tyres' camber range, lap time
+    within 5 % of the rider's plan."""
+    res, rider = _run(track, "lap", laps=1, max_duration_s=60.0)
+    c = res.truth_columns
+    assert rider.lap >= 1
+    lap_time = float(c["t_s"][np.flatnonzero(c["lap"] >= 1)[0]])
+    assert lap_time == pytest.approx(rider.plan(0).lap_time_s, rel=0.05)
+    assert np.degrees(np.abs(c["roll_rad"]).max()) < 58.0
+    assert c["speed_mps"].min() > 10.0
+
+
+@pytest.mark.slow
+def test_three_laps_deterministic_and_consistent(track, tmp_path):
+    """motobs simulate --scenario lap --laps 3: the same seed gives identical files, and the laps repeat
+    closely (a consistent rider, Fig. 4.23)."""
+    paths = []
+    for k in range(2):
+        res, rider = _run(track, "lap", tmp_path / f"run{k}", laps=3, seed=7, max_duration_s=200.0)
+        paths.append(res.paths)
+    for kind in ("measured", "truth"):
+        assert paths[0][kind].read_bytes() == paths[1][kind].read_bytes()
+    c = res.truth_columns
+    starts = c["t_s"][np.flatnonzero(np.diff(c["lap"]) > 0) + 1]
+    laps = np.diff(np.concatenate([[0.0], starts]))
+    assert len(laps) == 3
+    assert np.ptp(laps) < 0.5
+    assert np.all(np.abs(laps / rider.plan(0).lap_time_s - 1) < 0.05)

@@ -5,12 +5,15 @@ tick), best of a few runs (the machine is shared; the best run is the least dist
 
 * ``io_daemon_tick_us`` / ``io_daemon_mcap_tick_us``: ``Daemon.process_message`` over frames
   already received (decode, assemble, core step, encode outputs, MCAP), without and with MCAP;
-  ``io_daemon_path_us`` is the MCAP figure less the core step (the I/O path alone).
+  ``io_daemon_path_us`` is the MCAP figure less the core step (the I/O path alone);
+  ``*_cpu_us``: the same from process CPU time (less disturbed by other processes).
 * the in-process pipeline's two halves, separately, on python-can's virtual bus:
   ``io_replay_tick_us`` (replay_to_bus sending every frame; a receiving bus attached) and
   ``io_daemon_run_tick_us`` (``Daemon.run`` with MCAP receiving the same frames from the bus and
   sending its outputs on it). With one GIL the pipeline costs about their sum per tick.
-* ``daemon_realtime_factor``: both halves together (``run_pipeline --max``, MCAP on);
+* ``daemon_realtime_factor``: both halves together (``run_pipeline --max``, MCAP on), best of 3;
+  ``daemon_realtime_factor_cpu``: the same runs' log time over process CPU time (set-up included),
+  the factor a core of its own would give on this shared machine;
   ``latency_p50_ms`` / ``latency_p99_ms``: frame-in to outputs-sent, paced in real time.
 """
 from __future__ import annotations
@@ -25,14 +28,20 @@ import numpy as np
 from observer.bench import time_call
 
 
+_CPU: dict[str, float] = {}   # best process CPU time per tick of the last _best_per_tick call
+
+
 def _best_per_tick(make, run, n_ticks: int, repeats: int = 3) -> tuple[float, object]:
-    """Best wall time per tick of run(make()) over repeats (set-up excluded); returns (us, last state)."""
-    best, state = float("inf"), None
+    """Best wall time per tick of run(make()) over repeats (set-up excluded); returns (us, last state).
+    The best CPU time per tick goes to _CPU["us"] (less disturbed by other processes on the machine)."""
+    best, best_cpu, state = float("inf"), float("inf"), None
     for _ in range(repeats):
         state = make()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run(state)
         best = min(best, time.perf_counter() - t0)
+        best_cpu = min(best_cpu, time.process_time() - c0)
+    _CPU["us"] = best_cpu / n_ticks * 1e6
     return best / n_ticks * 1e6, state
 
 
@@ -76,8 +85,10 @@ def run_bench() -> dict[str, float]:
         out["io_daemon_tick_us"], _ = _best_per_tick(lambda: Daemon(send=lambda m: None), process, n)
         out["io_daemon_mcap_tick_us"], d = _best_per_tick(
             lambda: Daemon(send=lambda m: None, mcap_path=tmp / "offline.mcap"), process, n)
+        mcap_cpu = _CPU["us"]
         out["io_core_step_us"] = float(np.mean(d.stats.step_s)) * 1e6
         out["io_daemon_path_us"] = out["io_daemon_mcap_tick_us"] - out["io_core_step_us"]
+        out["io_daemon_path_cpu_us"] = mcap_cpu - out["io_core_step_us"]
         # daemon alone (frames already received): log time / processing time
         out["daemon_offline_realtime_factor"] = layout.channels.period_s / (out["io_daemon_mcap_tick_us"] * 1e-6)
 
@@ -96,6 +107,7 @@ def run_bench() -> dict[str, float]:
                 replay_to_bus(plan, pair[0], speed=None)
                 pairs.append(pair)
             out["io_replay_tick_us"], _ = _best_per_tick(bus_pair, replay, n)
+            out["io_replay_tick_cpu_us"] = _CPU["us"]
 
             def make_run():
                 tx, rx = pairs.pop()
@@ -109,13 +121,23 @@ def run_bench() -> dict[str, float]:
                 daemon.run(rx, stop, on_sample=lambda s, e: stop.set() if daemon.stats.samples >= n else None)
                 daemon.close()
             out["io_daemon_run_tick_us"], _ = _best_per_tick(make_run, run, n)
+            out["io_daemon_run_tick_cpu_us"] = _CPU["us"]
         finally:
             for b in buses:
                 b.shutdown()
 
-        # replay and daemon in one process (GIL shared), --max, with MCAP: what `motobs run --replay --max` does
-        s = run_pipeline(csv5, tmp / "bench.mcap", speed=None)
-        out["daemon_realtime_factor"] = s["realtime_factor"]
+        # replay and daemon in one process (GIL shared), --max, with MCAP: what `motobs run --replay --max`
+        # does; best of 3 (wall clock), and log time / process CPU time (what one idle core would give;
+        # includes the pipeline's set-up: reading the CSV, encoding the frames)
+        best_rtf, best_cpu_rtf = 0.0, 0.0
+        for _ in range(3):
+            c0 = time.process_time()
+            s = run_pipeline(csv5, tmp / "bench.mcap", speed=None)
+            cpu = time.process_time() - c0
+            best_rtf = max(best_rtf, s["realtime_factor"])
+            best_cpu_rtf = max(best_cpu_rtf, s["log_s"] / cpu)
+        out["daemon_realtime_factor"] = best_rtf
+        out["daemon_realtime_factor_cpu"] = best_cpu_rtf
 
         csv2 = tmp / "bench2.csv"
         write_log(csv2, synthetic_log(2.0, seed=10))

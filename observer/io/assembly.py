@@ -82,7 +82,7 @@ _FRESH_CACHE_MAX = 4096   # distinct fresh masks kept as ready bool arrays (a cl
 class _Frame:
     """Per frame ID: what the assembler needs to file it, resolved once."""
 
-    __slots__ = ("codec", "kind", "length", "extended", "decode", "file", "mask", "bit", "name")
+    __slots__ = ("codec", "kind", "length", "extended", "decode", "file", "mask", "bit", "name", "precheck")
 
     def __init__(self, codec, kind: int, file, mask: int, bit: int):
         self.codec = codec
@@ -94,6 +94,7 @@ class _Frame:
         self.mask = mask       # fresh bits of this frame's channels
         self.bit = bit         # fast frames: bit in the tick's received mask
         self.name = codec.name
+        self.precheck = not codec.compiled   # cantools can fail on a payload: try it before filing
 
 
 def _compile_file(codec, positions: tuple[int, ...], lo: list[float], hi: list[float]):
@@ -179,25 +180,17 @@ class TickAssembler:
         """File one received frame; returns the samples it completed (usually zero or one)."""
         c = self.counters
         c.frames_in += 1
-        if msg.is_error_frame:
-            c.error_frames += 1
-            self.on_event("error_frame", f"error frame at t={msg.timestamp:.6f}")
-            return []
         fid = msg.arbitration_id
         fr = self._frames.get(fid)
-        if fr is None or msg.is_remote_frame or msg.is_extended_id != fr.extended:
-            if fid in self.ignore_ids:
-                c.ignored += 1
-            else:
-                c.unknown_id += 1
-                self.on_event("unknown_id", f"unknown frame ID 0x{fid:X} (DLC {msg.dlc}) at t={msg.timestamp:.6f}")
+        if fr is None or msg.is_error_frame or msg.is_remote_frame or msg.is_extended_id != fr.extended:
+            self._not_a_logger_frame(msg, fr)
             return []
         data = msg.data
         if msg.dlc != fr.length or len(data) != fr.length:
             c.wrong_dlc += 1
             self.on_event("wrong_dlc", f"{fr.name} (0x{fid:X}): DLC {len(data)}, DBC says {fr.length}")
             return []
-        if not fr.codec.compiled:   # cantools can fail on a payload: check before anything else
+        if fr.precheck:
             try:
                 fr.decode(bytes(data))
             except Exception as exc:  # a codec failure must never stop the daemon
@@ -249,6 +242,19 @@ class TickAssembler:
         if bad is not None:
             self._out_of_range(fr, fid, bad)
         return out
+
+    def _not_a_logger_frame(self, msg: can.Message, fr: _Frame | None) -> None:
+        """Error frames, frames of other known DBCs (ignored) and unknown IDs: counted, reported."""
+        c = self.counters
+        if msg.is_error_frame:
+            c.error_frames += 1
+            self.on_event("error_frame", f"error frame at t={msg.timestamp:.6f}")
+        elif msg.arbitration_id in self.ignore_ids:
+            c.ignored += 1
+        else:
+            c.unknown_id += 1
+            self.on_event("unknown_id", f"unknown frame ID 0x{msg.arbitration_id:X} (DLC {msg.dlc}) "
+                                        f"at t={msg.timestamp:.6f}")
 
     def poll(self, now: float) -> list[Sample]:
         """Close an open tick if no frame has arrived for idle_close_s (now: same clock as timestamps)."""

@@ -50,6 +50,7 @@ def run_bench() -> dict[str, float]:
     from observer.io.csvlog import read_log, write_log
     from observer.io.daemon import Daemon
     from observer.io.layout import logger_layout
+    from observer.io.offline import iter_samples
     from observer.io.pipeline import run_pipeline, virtual_bus
     from observer.io.replay import encode_log, iter_messages, replay_to_bus
     from observer.io.synthetic import synthetic_log
@@ -86,9 +87,15 @@ def run_bench() -> dict[str, float]:
         out["io_daemon_mcap_tick_us"], d = _best_per_tick(
             lambda: Daemon(send=lambda m: None, mcap_path=tmp / "offline.mcap"), process, n)
         mcap_cpu = _CPU["us"]
-        out["io_core_step_us"] = float(np.mean(d.stats.step_s)) * 1e6
+        out["io_core_step_us"] = float(np.mean(d.stats.step_s)) * 1e6   # as the daemon timed it (wall)
         out["io_daemon_path_us"] = out["io_daemon_mcap_tick_us"] - out["io_core_step_us"]
-        out["io_daemon_path_cpu_us"] = mcap_cpu - out["io_core_step_us"]
+        samples = list(iter_samples(log, layout))
+
+        def steps(core):
+            for smp in samples:
+                core.step(smp)
+        _best_per_tick(lambda: (d.core.reset(), d.core)[1], steps, n)     # the same core, CPU time
+        out["io_daemon_path_cpu_us"] = mcap_cpu - _CPU["us"]
         # daemon alone (frames already received): log time / processing time
         out["daemon_offline_realtime_factor"] = layout.channels.period_s / (out["io_daemon_mcap_tick_us"] * 1e-6)
 

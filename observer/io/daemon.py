@@ -175,7 +175,9 @@ class Daemon:
         self.stats = DaemonStats()
         self._keep = keep_latencies
         self.period = self.channels.period_s
-        # Output schedule: every message except status, by ticks per cycle; [codec, every, last slot].
+        # Output schedule: every message except status, by ticks per cycle; [codec, every, next due tick].
+        # Due when floor(tick / every) advances; ticks only increase (the assembler drops older ones),
+        # so that is tick >= the next multiple of every after the last sent slot.
         self._outputs: list[list] = []
         for c in self.out_codec.codecs:
             if c.name == STATUS_MESSAGE:
@@ -184,7 +186,7 @@ class Daemon:
             if unknown:
                 raise ValueError(f"{cfg.observer_dbc}: {c.name} signals {unknown} are not estimate names")
             every = max(1, int(round(c.cycle_time_s / self.period)))
-            self._outputs.append([c, every, None])
+            self._outputs.append([c, every, -1])
         self._estimate_keys = frozenset(ESTIMATE_NAMES)
         self.status_codec = self.out_codec[STATUS_MESSAGE]
         self._alive = 0
@@ -216,7 +218,7 @@ class Daemon:
         self._fresh_weights = 1 << np.arange(len(self.channels), dtype=np.int64)
         self._fresh_masks: dict[bytes, int] = {}   # Sample.fresh bytes -> fresh_mask int (a few masks recur)
         self._log_every = (cfg.mcap_raw_every_ticks, cfg.mcap_estimate_every_ticks, cfg.mcap_tc_abs_every_ticks)
-        self._log_slots = [None, None, None]       # last logged slot (tick // every) of raw, estimate, tc_abs
+        self._log_next = [-1, -1, -1]              # next due tick of raw, estimate, tc_abs (as the outputs)
         self._fault_word_mask = (1 << len(FAULT_SIGNALS)) - 1
 
     # -- events -----------------------------------------------------------------------------
@@ -316,10 +318,10 @@ class Daemon:
     def _send_outputs(self, tick: int, est: dict) -> None:
         """Encode and send each output whose cycle slot (tick // ticks per cycle) advanced."""
         for out in self._outputs:
-            slot = tick // out[1]
-            if out[2] == slot:
+            if tick < out[2]:
                 continue
-            out[2] = slot
+            every = out[1]
+            out[2] = (tick // every + 1) * every
             codec = out[0]
             try:
                 data = codec.encode_mapping(est)   # non-finite / non-numeric -> NaN -> SNA
@@ -400,22 +402,19 @@ class Daemon:
         rate (mcap.*_every_ticks); log time = sample time."""
         m = self.mcap
         t, tick = sample.t_s, sample.tick
-        every, slots = self._log_every, self._log_slots
-        slot = tick // every[0]
-        if slot != slots[0]:
-            slots[0] = slot
+        every, due = self._log_every, self._log_next
+        if tick >= due[0]:
+            due[0] = (tick // every[0] + 1) * every[0]
             raw = dict(zip(self._raw_keys, (t, tick, sample.flags, self._fresh_mask(sample.fresh),
                                             *sample.values.tolist())))
             m.log_json(self._ch_raw, t, to_json(raw))
-        slot = tick // every[1]
-        if slot != slots[1]:
-            slots[1] = slot
+        if tick >= due[1]:
+            due[1] = (tick // every[1] + 1) * every[1]
             e = {"t_s": t, "tick": tick, "step_us": step * 1e6}
             e.update(est)
             m.log_json(self._ch_estimate, t, to_json(e))
-        slot = tick // every[2]
-        if slot != slots[2]:
-            slots[2] = slot
+        if tick >= due[2]:
+            due[2] = (tick // every[2] + 1) * every[2]
             tc = {"t_s": t, "tick": tick}
             for k in TC_ABS_FIELDS:
                 tc[k] = est[k]

@@ -87,6 +87,8 @@ controller:                      # closed loop (needs the plant; gains to be tun
   roll_ki_nm_per_rad_s: 800.0    # (observer/vehicle): the 0 -> 50 deg step follows the shaped set-point
   roll_kd_nm_per_radps: 150.0    # within 2.5 deg rms at 14 and 20 m/s, 3 deg overshoot, no steady error
   roll_kd_setpoint_weight: 1.0   # derivative on (set-point rate - roll rate): the shaped set-point is smooth
+  roll_gain_ref_speed_mps: 20.0  # gains x v / 20 m/s below 20 m/s, at least x 0.6: at the hairpin (13 m/s,
+  roll_gain_min_scale: 0.6       # 53 deg) the full gains made the steering oscillate onto the front's limit
   steer_torque_limit_nm: 120.0   # a strong rider's push on the bars (0.35 m half-bar, ~340 N): 80 N m
                                  # saturated while rolling into T1 at 26 m/s and the bike ran wide
   path_time_constant_s: 1.0      # path tracking (firmware_sim.control.path_curvature_correction): natural

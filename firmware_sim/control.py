@@ -80,17 +80,24 @@ class RollController:
         self.shaper = RateLimitedLowPass(c["roll_rate_limit_radps"], c["roll_filter_tau_s"], roll0)
         self.kp, self.ki, self.kd = c["roll_kp_nm_per_rad"], c["roll_ki_nm_per_rad_s"], c["roll_kd_nm_per_radps"]
         self.kd_sp = c.get("roll_kd_setpoint_weight", 0.0)
+        # gain schedule on speed (optional): the steering is more effective at low speed (less wheel
+        # gyroscopic stiffness), so the gains scale with v / v_ref, no lower than the minimum scale
+        self.v_ref = c.get("roll_gain_ref_speed_mps", 0.0)
+        self.scale_min = c.get("roll_gain_min_scale", 1.0)
         self.limit = c["steer_torque_limit_nm"]
         self.integral = 0.0
         self.set_point = roll0
 
-    def step(self, roll_ref: float, roll: float, roll_rate: float, dt: float) -> float:
+    def step(self, roll_ref: float, roll: float, roll_rate: float, dt: float, speed_mps: float | None = None) -> float:
         prev = self.shaper.y
         self.set_point = self.shaper.step(roll_ref, dt) if dt > 0 else self.shaper.y
         sp_rate = (self.set_point - prev) / dt if dt > 0 else 0.0
         err = self.set_point - roll
-        torque = (self.kp * err + self.ki * (self.integral + err * dt)
-                  + self.kd * (self.kd_sp * sp_rate - roll_rate))
+        k = 1.0
+        if speed_mps is not None and self.v_ref > 0.0:
+            k = min(1.0, max(self.scale_min, speed_mps / self.v_ref))
+        torque = k * (self.kp * err + self.ki * (self.integral + err * dt)
+                      + self.kd * (self.kd_sp * sp_rate - roll_rate))
         if abs(torque) < self.limit:          # conditional integration: no wind-up at the limit
             self.integral += err * dt
         return float(min(max(torque, -self.limit), self.limit))

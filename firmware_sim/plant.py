@@ -106,6 +106,7 @@ class TruthPlant:
         self._k = 0
         self._s_hint = None
         self._update_road()
+        veh.warm_up()                  # numba kernels loaded before any real-time clock starts (--live)
         self._out = None
 
     def observation(self) -> RiderObservation:

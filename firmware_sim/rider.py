@@ -468,7 +468,7 @@ class Rider:
         kappa_cmd = kappa_prev + path_curvature_correction(e_y, e_psi, obs.speed_mps, self.c)
         roll_ref = float(np.clip(roll_target_rad(obs.speed_mps, kappa_cmd, self.h_com, self.rc, self.g),
                                  -self._roll_max, self._roll_max))
-        torque = self.roll.step(roll_ref, obs.roll_rad, obs.roll_rate_radps, dt)
+        torque = self.roll.step(roll_ref, obs.roll_rad, obs.roll_rate_radps, dt, obs.speed_mps)
         # longitudinal: speed PI + feed-forward -> wheel torque -> throttle or brakes; gear requests
         # traction limit at the current lean: the friction ellipse with the lateral acceleration g tan(roll)
         a_lat = self.g * abs(np.tan(obs.roll_rad))

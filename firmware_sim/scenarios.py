@@ -109,7 +109,7 @@ class ScenarioRider:
             e_psi = (obs.yaw_rad + np.pi) % (2 * np.pi) - np.pi
             kappa = path_curvature_correction(obs.y_m, e_psi, obs.speed_mps, self.c)
             target = float(roll_target_rad(obs.speed_mps, kappa, g=self.g))
-        torque = self.roll.step(target, obs.roll_rad, obs.roll_rate_radps, dt)
+        torque = self.roll.step(target, obs.roll_rad, obs.roll_rate_radps, dt, obs.speed_mps)
         if self.name.startswith("coastdown"):
             return DriverCommand(0.0, 0.0, 0.0, self.gear, self.clutch, torque)
         t_wheel = self.speed.step(self.v0, 0.0, obs.speed_mps, dt)

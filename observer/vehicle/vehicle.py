@@ -250,7 +250,7 @@ class Vehicle:
         k_end = np.empty(kn.N_X)
         aux_end = np.empty(kn.N_AUX)
         kn.rk4_step(self.x, drv, self.mp, dt, k1, same, x_new, k_end, aux_end)
-        if not np.all(np.isfinite(x_new)):
+        if not math.isfinite(float(x_new.sum())):
             raise FloatingPointError(f"vehicle state not finite at t = {self.t_s + dt:.4f} s")
         self.x = x_new
         self._k, self._aux, self._drv, self._valid = k_end, aux_end, drv, True
@@ -266,6 +266,18 @@ class Vehicle:
                                     e.idle_rpm / RPM_PER_RADPS)
         self.crank_rad += 0.5 * dt * (w_crank0 + self.engine_radps)
         self.t_s += dt
+
+    def warm_up(self) -> None:
+        """Compile (or load from numba's cache) every kernel now, without changing the state: real-time
+        callers (motobs simulate --live) do this before their clock starts."""
+        saved = (self.x.copy(), self.env.copy(), self._k.copy(), self._aux.copy(), self._drv.copy(), self._valid)
+        drv = self._prepare(self._drv)
+        kn.rk4_step(self.x.copy(), drv, self.mp, self.dt, np.empty(kn.N_X), False, np.empty(kn.N_X),
+                    np.empty(kn.N_X), np.empty(kn.N_AUX))
+        self._valid = False
+        self.outputs()
+        self.x, env, self._k, self._aux, self._drv, self._valid = saved
+        self.env[:] = env
 
     # -- steady state -------------------------------------------------------------------------
     def steady_state(self, speed_mps: float, roll_rad: float = 0.0, x_m: float = 0.0, y_m: float = 0.0,

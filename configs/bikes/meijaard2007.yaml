@@ -51,7 +51,8 @@ tyres:
   front:
     radius_m: 0.35                   # rF
     crown_radius_m: 0.0              # knife edge
-    vertical_stiffness_npm: 1.0e+7    # estimate: rigid-wheel limit (0.06 mm static deflection)
+    vertical_stiffness_npm: 1.0e+9    # estimate: rigid-wheel limit (0.6 um static deflection); the capsize
+                                     # eigenvalue error is O(1/k_z): at 6 m/s 8.7 % at 1e7 N/m, 0.09 % at 1e9
     vertical_damping_nspm: 1.0e+3     # estimate: damps the stiff vertical tyre mode
     linear:                          # no-slip benchmark: large stiffness, short relaxation (estimates)
       cornering_stiffness_per_rad: 1.0e+4
@@ -61,7 +62,7 @@ tyres:
   rear:
     radius_m: 0.3                    # rR
     crown_radius_m: 0.0
-    vertical_stiffness_npm: 1.0e+7
+    vertical_stiffness_npm: 1.0e+9    # as the front
     vertical_damping_nspm: 1.0e+3
     linear:
       cornering_stiffness_per_rad: 1.0e+4

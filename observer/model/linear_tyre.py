@@ -21,7 +21,10 @@ import numpy as np
 from observer.model.kane import KIN
 
 RIGID_SLIP_STIFFNESS = 1.0e4     # per unit load: the no-slip limit used by --rigid-tyres
-RIGID_VERTICAL_NPM = 1.0e7       # N/m: rigid-wheel limit (0.06 mm static deflection under 600 N)
+RIGID_VERTICAL_NPM = 1.0e9       # N/m: rigid-wheel limit (0.6 um static deflection under 600 N). The
+                                 # tyre's vertical compliance shifts the Whipple eigenvalues by O(1/k_z):
+                                 # Meijaard capsize at 6 m/s (-0.00407 1/s) is off by 3.6e-4 1/s at 1e7 N/m,
+                                 # 3.6e-5 at 1e8, 3.6e-6 at 1e9, with the slip stiffness changing < 1e-6
 V_MIN_MPS = 0.5                  # speed floor in the slip denominators (standstill is not analysed)
 
 

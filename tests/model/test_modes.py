@@ -28,11 +28,24 @@ def test_meijaard_eigenvalues(meijaard, rigid):
         for name, ref in (("weave", weave), ("capsize", capsize), ("castering", castering)):
             lam = L.named_eigenvalue(res, name)
             assert lam is not None, (v, name, res["named"])
-            # 2 % of |lambda| (issue 4); near its zero crossing (6 m/s: -0.004 1/s) capsize is held to 1e-3 1/s
-            # instead, the size of the finite-stiffness no-slip error (measured 3.6e-4 there, 8.7 %)
-            assert abs(lam - ref) < 0.02 * abs(ref) or (name == "capsize" and abs(ref) < 0.05 and abs(lam - ref) < 1e-3), (v, name, lam, ref)
+            # 2 % of |lambda| (issue 4) everywhere, also capsize at 6 m/s (-0.004 1/s, next to its zero
+            # crossing): the vertical tyre stiffness of the no-slip limit (1e9 N/m) leaves 0.09 % there
+            assert abs(lam - ref) < 0.02 * abs(ref), (v, name, lam, ref)
             if name == "weave":
                 assert lam.imag > 0
+
+
+def test_meijaard_capsize_converges_in_the_no_slip_limit(meijaard):
+    """The 6 m/s capsize error is O(1/k_z) of the vertical tyre stiffness (the tyre's compliance, not
+    slip): it drops tenfold per decade of k_z and is ~1e-6 1/s by 1e9 N/m."""
+    errs = []
+    for kz in (1e7, 1e8):
+        law = LinearTyreLaw(meijaard, rigid=True)
+        for t in (law.front, law.rear):
+            t.k_z = kz
+        errs.append(abs(L.named_eigenvalue(L.modes(meijaard, law, 6.0), "capsize") - BENCH[6][1]))
+    assert 5.0 < errs[0] / errs[1] < 20.0, errs
+    assert errs[1] < 1e-4
 
 
 def test_meijaard_critical_speeds(meijaard):

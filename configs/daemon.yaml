@@ -27,10 +27,11 @@ mcap:
   zstd_level: 1                          # 1: ~1.7 us/tick of 800 Hz JSON at ~7x; 3 (zstd default): ~2.8 us, ~6x
   # Log rate of each per-sample topic in ticks per message (1 = every 800 Hz sample), on the ticks
   # where floor(tick / n) advances (like the CAN schedule); log time = sample time always.
-  # Estimates at the rates they go out on CAN (what the ECU sees); 1 logs every 800 Hz estimate, at
-  # about 2.5 us a tick more for 19 estimates (motobs estimate gives every sample offline).
+  # Estimates at the fastest CAN output rate (OBS_TC_ABS, 2.5 ms), so every output frame's estimate is
+  # in the log; 1 logs every 800 Hz estimate, about 1.5-3 us a tick more (motobs estimate gives every
+  # sample offline).
   raw_every_ticks: 1                     # /logger/raw: the complete input record, every sample
-  estimate_every_ticks: 4                # /observer/estimate at 200 Hz = OBS_TYRE_*/OBS_MOTION/OBS_SLIP (5 ms)
+  estimate_every_ticks: 2                # /observer/estimate at 400 Hz (CAN: 400, 200 and 50 Hz frames)
   tc_abs_every_ticks: 2                  # /observer/tc_abs at 400 Hz = OBS_TC_ABS (2.5 ms)
 
 observer:

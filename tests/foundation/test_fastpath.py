@@ -292,7 +292,7 @@ def test_mcap_topic_rates_follow_the_config(tmp_path, log_data, layout):
     from observer.io.mcap_log import read_messages
     from observer.io.replay import encode_log, iter_messages
     cfg = load_daemon_config()
-    assert (cfg.mcap_raw_every_ticks, cfg.mcap_estimate_every_ticks, cfg.mcap_tc_abs_every_ticks) == (1, 4, 2)
+    assert (cfg.mcap_raw_every_ticks, cfg.mcap_estimate_every_ticks, cfg.mcap_tc_abs_every_ticks) == (1, 2, 2)
     path = tmp_path / "rates.mcap"
     d = Daemon(cfg, send=lambda m: None, mcap_path=path)
     ests = {}
@@ -304,7 +304,7 @@ def test_mcap_topic_rates_follow_the_config(tmp_path, log_data, layout):
     for topic, log_time, p in read_messages(path):
         by_topic.setdefault(topic, []).append((log_time, p))
     n = log_data.n_rows
-    for topic, every in (("/logger/raw", 1), ("/observer/estimate", 4), ("/observer/tc_abs", 2)):
+    for topic, every in (("/logger/raw", 1), ("/observer/estimate", 2), ("/observer/tc_abs", 2)):
         ticks = [p["tick"] for _, p in by_topic[topic]]
         assert ticks == list(range(0, n, every)), topic
         assert all(lt == round(p["t_s"] * 1e9) for lt, p in by_topic[topic])       # log time = sample time
@@ -327,3 +327,33 @@ def test_mcap_rate_keys_are_validated(tmp_path):
     p.write_text(yaml.safe_dump(base))
     with pytest.raises(ConfigError, match="mcap.estimate_every_ticks"):
         load_daemon_config(p)
+
+
+def test_every_output_frame_has_its_estimate_in_the_mcap(tmp_path, log_data, layout):
+    """The estimate topic's rate divides every output cycle: each frame sent on CAN can be checked
+    against the logged estimate of its tick (tools/vcan_vm/run-integration does this on vcan)."""
+    from observer.io.daemon import Daemon
+    from observer.io.dbc import DbcCodec, observer_dbc_path
+    from observer.io.mcap_log import read_messages
+    from observer.io.replay import encode_log, iter_messages
+    sent = []
+    path = tmp_path / "out.mcap"
+    d = Daemon(send=sent.append, mcap_path=path)
+    for m in iter_messages(encode_log(log_data, layout)):
+        d.process_message(m)
+    d.close()
+    est = {p["tick"]: p for _, _, p in read_messages(path, ["/observer/estimate"])}
+    obs = DbcCodec(observer_dbc_path())
+    checked = 0
+    for c in obs.codecs:
+        if c.name == "OBS_STATUS":
+            continue
+        every = max(1, round(c.cycle_time_s * 800))
+        frames = [bytes(m.data) for m in sent if m.arbitration_id == c.frame_id]
+        assert len(frames) == math.ceil(log_data.n_rows / every)
+        for k, data in enumerate(frames):
+            e = est[k * every]
+            want = [math.nan if e[n] is None else e[n] for n in c.signal_names]
+            assert data == c.encode(want), (c.name, k)
+            checked += 1
+    assert checked > 1000

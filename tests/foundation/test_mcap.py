@@ -45,7 +45,7 @@ def test_clean_stop_is_indexed_and_complete(clean_mcap, log_data):
         counts = {topics[cid]: n for cid, n in s.statistics.channel_message_counts.items()}
         n = log_data.n_rows
         assert counts["/logger/raw"] == n                                    # every sample
-        assert counts["/observer/estimate"] == math.ceil(n / 4)              # 200 Hz, the CAN estimate frames
+        assert counts["/observer/estimate"] == math.ceil(n / 2)              # 400 Hz, the fastest CAN output
         assert counts["/observer/tc_abs"] == math.ceil(n / 2)                # 400 Hz, the OBS_TC_ABS cycle
         assert counts["/observer/status"] >= 1
         raw = [(m.log_time, json.loads(m.data)) for _, _, m in reader.iter_messages(topics=["/logger/raw"])]
@@ -72,7 +72,7 @@ def test_mcap_to_csv(clean_mcap, tmp_path, log_data):
     assert main(["mcap-to-csv", str(path), "--topic", "/observer/estimate", "--out", str(out)]) == 0
     lines = out.read_text().splitlines()
     assert lines[0].startswith("t_s,tick,step_us,speed_mps")
-    assert len(lines) == math.ceil(log_data.n_rows / 4) + 1
+    assert len(lines) == math.ceil(log_data.n_rows / 2) + 1
     assert main(["mcap-to-csv", str(path), "--topic", "/nope", "--out", str(out)]) == 1
 
 
@@ -130,7 +130,7 @@ def test_sigkill_leaves_readable_chunks(tmp_path):
     msgs = list(read_messages(mcap))
     raw = [p for topic, _, p in msgs if topic == "/logger/raw"]
     est = [p for topic, _, p in msgs if topic == "/observer/estimate"]
-    assert len(raw) >= n_before and len(est) >= n_before // 4 - 1
+    assert len(raw) >= n_before and len(est) >= n_before // 2 - 1
     ticks = [p["tick"] for p in raw]
     assert ticks == list(range(len(ticks)))               # every completed chunk, in order, no holes
     with open(mcap, "rb") as fh:               # no footer: the indexed (seeking) reader cannot read it
@@ -163,7 +163,7 @@ def test_status_log_time_never_negative_with_a_log_starting_at_zero(tmp_path):
     assert d.stats.mcap_errors == 0 and d.stats.samples == 160
     with open(mcap, "rb") as fh:
         s = make_reader(fh).get_summary()
-    assert s.statistics.message_count == 160 + 40 + 80 + d.stats.status_sent   # raw, estimate 200 Hz, tc_abs 400 Hz
+    assert s.statistics.message_count == 160 + 80 + 80 + d.stats.status_sent   # raw, estimate and tc_abs 400 Hz
     times = [lt for topic, lt, _ in read_messages(mcap, ["/observer/status"])]
     assert min(times) >= 0 and times == sorted(times)
 

@@ -25,6 +25,6 @@ def test_long_ride_through_daemon_into_mcap(tmp_path, layout):
     assert np.all(np.abs(got - log.matrix()) <= layout.quantum)
     est = [p for _, _, p in read_messages(mcap, ["/observer/estimate"])]
     speed = np.array([e["speed_mps"] for e in est])
-    ticks = np.array([e["tick"] for e in est])                 # 200 Hz: every 4th tick (daemon.yaml)
-    assert list(ticks) == list(range(0, log.n_rows, 4))
+    ticks = np.array([e["tick"] for e in est])                 # 400 Hz: every 2nd tick (daemon.yaml)
+    assert list(ticks) == list(range(0, log.n_rows, 2))
     np.testing.assert_allclose(speed, log["wheel_front_radps"][ticks] * 0.291, atol=0.005 * 0.291 + 1e-9)

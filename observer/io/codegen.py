@@ -17,8 +17,21 @@ from typing import Any, Callable
 _counter = itertools.count()
 
 
+_cache: dict[tuple, Callable] = {}
+_CACHE_MAX = 1024
+
+
 def compile_function(name: str, source: str, namespace: dict[str, Any]) -> Callable:
-    """Compile ``source`` (defining ``name``) with the given globals; returns the function."""
+    """Compile ``source`` (defining ``name``) with the given globals; returns the function.
+
+    The same source with the same namespace objects gives the same function (a TickAssembler per
+    log, e.g. in offline runs, does not recompile its frames). The key holds object ids; the cached
+    function's globals keep those objects alive, so an id cannot be reused while it is cached.
+    """
+    key = (name, source, tuple(sorted((k, id(v)) for k, v in namespace.items())))
+    fn = _cache.get(key)
+    if fn is not None:
+        return fn
     filename = f"<motobs generated {name} #{next(_counter)}>"
     code = compile(source, filename, "exec")
     ns = dict(namespace)
@@ -26,6 +39,8 @@ def compile_function(name: str, source: str, namespace: dict[str, Any]) -> Calla
     linecache.cache[filename] = (len(source), None, source.splitlines(True), filename)
     fn = ns[name]
     fn.__source__ = source
+    if len(_cache) < _CACHE_MAX:
+        _cache[key] = fn
     return fn
 
 

@@ -58,14 +58,16 @@ steering_correction:
   # Estimates from the steering torque scale of ch. 7: a 0 -> 50 deg roll step at 20 m/s needs
   # a few N m steady and ~10-20 N m transient; a roll-rate error of 0.1 rad/s then asks for 2 N m,
   # a tenth of the transient, so the correction follows without dominating the rider input.
-  # Tuned on simulated laps (thesis_observer.steering scales all by speed / 25 m/s): the model must
-  # follow a rider who applies up to ~50 N m at 45 m/s, so the loop is much stiffer than the rider's
-  # own roll PID (configs/rider.yaml kp 60, kd 12); g2, g3 stay low (engine vibration, 4.12).
-  g1_nm_s_per_rad: 200.0
+  # Tuned on simulated laps (thesis_observer.steering scales all by speed / 25 m/s; 1 lap, seed 1:
+  # g1 20-200, k_roll 150-2500 tried; higher gains follow the simulated rider's +-50 N m better but
+  # excite the model's wobble below ~20 m/s): the model must follow a rider who applies up to ~50 N m,
+  # so the loop is stiffer than the rider's own roll PID (configs/rider.yaml kp 60, kd 12); g2, g3
+  # stay low (engine vibration, 4.12).
+  g1_nm_s_per_rad: 60.0
   g2_nm_s_per_rad: 5.0
   g3_nm_s_per_rad: 5.0
   # Roll channel (C row 8): gain on the roll-error estimate E (thesis_observer.steering).
-  k_roll_nm_per_rad: 2500.0
+  k_roll_nm_per_rad: 600.0
   # Low-pass on e_y, e_z: 10 ms (16 Hz) keeps weave (<= 5.3 Hz) and wobble (~9-10 Hz, ch. 7) and
   # attenuates the engine lines (half order >= 25 Hz above 3,000 rpm; 211 Hz at 12,670 rpm).
   lowpass_tau_s: 0.010
@@ -73,8 +75,10 @@ steering_correction:
   max_torque_nm: 100.0
 
 rider_com:
-  # a'_y = -k q9 (ISO): the thesis's surrogate a'_y = 1.9 q9 (4.6), fitted on the 'good' data.
-  surrogate_ay_gain_mps2_per_rad: 1.9
+  # a'_y = -k q9 (ISO): the thesis's surrogate a'_y = 1.9 q9 (4.6), fitted on the 'good' data of its
+  # rider. The simulated rider (firmware_sim, without the rider_lean effect) does not hang off: 0.
+  # Set 1.9 for the thesis's data (or let motobs diagnose fit rider_lean).
+  surrogate_ay_gain_mps2_per_rad: 0.0
   gravity_mps2: 9.81
   # |A_y| limit: a hanging-off rider moves body A's CoM by at most ~0.25 m (80 kg rider moved
   # 0.5 m within a ~190 kg body A); anything beyond is a sensor error, not a rider.
@@ -136,7 +140,16 @@ thesis_observer:
   # remains of a wheel's innovation is the model's slip error; each new pulse-sensor value moves the
   # model's spin by this fraction of it (rear: ~56 new values/s at 30 m/s, so ~0.2 s time constant;
   # the tyre's own slip dynamics are faster, so the correction only removes the slow error).
-  wheel_spin_gain: 0.1
+  # 0 (off): on a wheel that slips without the bike decelerating accordingly (sensor fault, or data
+  # the model cannot explain) the correction drives the model's tyre into the same slip and the
+  # braking force with it; the thesis corrects only the speed (4.12).
+  wheel_spin_gain: 0.0
+  divergence:
+    # A model state beyond these (outside the scheduled tables' +-60 deg roll, a steer no rider uses,
+    # a speed no bike reaches) restarts the observer from the measurements on the next tick.
+    max_roll_deg: 65.0
+    max_steer_deg: 45.0
+    max_speed_mps: 120.0
   suspension_correction:
     # Rows q1, q2 of C: nu = measured - model stroke corrects (q, u) as a second-order observer
     # (q += 2 zeta w dt nu, u += w^2 dt nu, w = 2 pi bandwidth). The bandwidth stays below the
@@ -150,6 +163,17 @@ thesis_observer:
     # error at this bandwidth (estimates, to be checked by the NIS: 3 mm fork, 0.005 rad swing-arm).
     model_sigma_fork_m: 0.003
     model_sigma_swingarm_rad: 0.005
+  state_correction:
+    # Direct corrections of the lateral states (the Kalman form's K (y - C x), 4.12) on top of the
+    # steering torque: u9 += roll_rate_gain e_x (gyro w1 row), u10 += yaw_rate_gain e_psi (w2, w3 rows as
+    # a yaw rate), and (q9, u9) by the roll-error estimate E as a second-order correction at
+    # roll_bandwidth_hz. Without them the torque loop alone needs gains that make the model's wobble
+    # unstable (found on simulated data). Per-tick gains: 0.02 is a 16 Hz first-order bandwidth on the
+    # rates (gyro noise 0.01 rad/s passes to the model at ~0.02 x that per tick). Estimates.
+    roll_rate_gain: 0.02
+    yaw_rate_gain: 0.02
+    roll_bandwidth_hz: 1.0
+    roll_damping_ratio: 1.0
   steering:
     # Steering torque (4.12) = steering_correction (g1 e_x - g2 e_z - g3 sin(roll) e_y + k_roll E)
     # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E is the roll-error estimate: a
@@ -161,11 +185,11 @@ thesis_observer:
     # The total torque is scaled by clip(v / gain_reference_speed_mps, range): the roll response to
     # steering torque stiffens with speed (wheel gyroscopic moments), so the same gains that hold the
     # model at 45 m/s would excite its wobble at 20 m/s (found on simulated data: g1 250 N m s/rad is
-    # unstable at 20 m/s unscaled, 120 too slow at 45 m/s; with the scaling 200 holds both).
+    # unstable at 20 m/s unscaled, 120 too slow at 45 m/s).
     gain_reference_speed_mps: 25.0
     gain_factor_range: [0.3, 2.0]
     ki_yaw_nm_per_rad: 0.0
-    ki_roll_nm_per_rad_s: 10.0
+    ki_roll_nm_per_rad_s: 100.0
     integral_limit_nm: 30.0
     # roll reference low-pass (the steady-turn relation is wrong in transients): 0.1 s
     roll_reference_tau_s: 0.10
@@ -174,7 +198,11 @@ thesis_observer:
   rider_com:
     # Eq. 4.11 T_y is taken at the combined CoM's position along the wheelbase and Z its height
     # above the road: both from the bike file (masses and mass centres at the reference pose).
-    use_bike_file: true
+    # When the accelerometers are unusable, the surrogate a'_y (rider_com above) is taken as the
+    # hang-off part only and the bike's own lean against the resultant from the tyre profiles
+    # (a_y = -a_z T_y / Z, i.e. A_y = 0 in eq. 4.11) is added: with a surrogate gain of 0 the rider
+    # sits on the centre plane. (The thesis's 1.9 m/s^2/rad was fitted to its rider's data.)
+    surrogate_adds_tyre_lean: true
   tyre_outputs:
     # camber thrust (Fy at zero slip angle) is re-evaluated every this many ticks (5 ms, the
     # OBS_TYRE frame rate): an extra MF call per wheel.

@@ -151,7 +151,7 @@ class RiderComParams:
     def from_config(cls, node: ConfigNode) -> "RiderComParams":
         u = node.child("usability")
         return cls(
-            node.number("surrogate_ay_gain_mps2_per_rad", gt=0), node.number("gravity_mps2", gt=0),
+            node.number("surrogate_ay_gain_mps2_per_rad", ge=0), node.number("gravity_mps2", gt=0),
             u.number("lowpass_tau_s", gt=0), u.number("vibration_tau_s", gt=0),
             u.number("mismatch_tau_s", gt=0), u.number("slow_tau_s", gt=0),
             u.number("hf_rms_max_y_mps2", gt=0), u.number("hf_rms_max_z_mps2", gt=0),

@@ -93,7 +93,7 @@ OUT_NAMES: tuple[str, ...] = (
     "slip_ratio_meas_rear", "engine_rpm_model", "rear_drive_torque_nm", "wheel_front_model_radps",
     "wheel_rear_model_radps", "x_rear_contact_m", "y_rear_contact_m",
     "slip_angle_front_lagged_rad", "slip_angle_rear_lagged_rad", "slip_ratio_front_lagged",
-    "slip_ratio_rear_lagged",
+    "slip_ratio_rear_lagged", "observer_resets",
     # innovations nu = y - C x^- (discovery: observer/discovery/innovations.py OBSERVER_TO_LOG)
     "innov_fork", "innov_var_fork", "nis_fork", "innov_used_fork",
     "innov_swingarm", "innov_var_swingarm", "nis_swingarm", "innov_used_swingarm",
@@ -126,7 +126,9 @@ PAR_NAMES: tuple[str, ...] = (
     "com_frac", "com_z", "mass_ratio", "min_az", "max_off", "sur_k", "g", "pos_x", "pos_z", "ant_x",
     "ant_z", "slip_vmin", "abs_dis_ext", "abs_tgt_f", "abs_strict_f", "abs_tgt_r", "abs_strict_r", "kabs",
     "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
-    "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max",
+    "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max", "l_w",
+    "l_psi", "l_rq", "l_ru", "sur_geom", "roll_max",
+    "steer_max", "speed_max",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -135,17 +137,20 @@ N_PAR = len(PAR_NAMES)
  P_MAXOFF, P_SURK, P_G, P_POSX, P_POSZ, P_ANTX, P_ANTZ, P_SLIPV, P_ABSDIS, P_ABSTF, P_ABSSF, P_ABSTR,
  P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
  P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
- P_FVMAX) = range(N_PAR)
+ P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
+ P_SPEED_MAX) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
     "init", "du6dt", "abs_f", "abs_r", "int_yaw", "int_roll", "roll_ref", "tsteer", "offset", "re_f", "re_r",
     "gps_have", "gps_x", "gps_y", "yaw_init", "tick", "ct_f", "ct_r", "a_model", "last_lat", "last_lon", "e_roll",
+    "resets",
 )
 AUX = {n: i for i, n in enumerate(AUX_NAMES)}
 N_AUX = len(AUX_NAMES)
 (A_INIT, A_DU6, A_ABSF, A_ABSR, A_INTY, A_INTR, A_RREF, A_TSTEER, A_OFFSET, A_REF, A_RER, A_GPS_HAVE,
- A_GPS_X, A_GPS_Y, A_YAW_INIT, A_TICK, A_CTF, A_CTR, A_AMODEL, A_LAST_LAT, A_LAST_LON, A_EROLL) = range(N_AUX)
+ A_GPS_X, A_GPS_Y, A_YAW_INIT, A_TICK, A_CTF, A_CTR, A_AMODEL, A_LAST_LAT, A_LAST_LON, A_EROLL,
+ A_RESETS) = range(N_AUX)
 
 # WGS84 (a physical definition, as firmware_sim/geodesy.py)
 _WGS84_A = 6378137.0
@@ -490,6 +495,14 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     ay = meas[M_AY]
     az = meas[M_AZ]
     ay_s, az_s = surrogate_accelerations(roll, v, yaw_rate_meas, par[P_SURK], par[P_G])
+    # the surrogate's a'_y is the hang-off part; add the lean of the bike against the resultant that
+    # the tyre profile alone gives (no rider offset: T_y + Z a_y/a_z = 0, eq. 4.11), so that a rider
+    # on the centre plane (surrogate gain 0) gives A_y = 0
+    yf = profile_contact(prof_f, cfg[ctab.C_CAMBER_F])[0]
+    yr = profile_contact(prof_r, cfg[ctab.C_CAMBER_R])[0]
+    t_y = wheelbase_line_offset_m(yf, yr, par[P_COMFRAC])
+    if par[P_SUR_GEOM] > 0.5:
+        ay_s -= az_s * t_y / par[P_COMZ]
     acc_ok = ay == ay and az == az
     if acc_ok:
         usability_step(use, use_p, ay, az, ay_s, az_s)
@@ -502,19 +515,13 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
         az_u = az_s
     if az_u < par[P_MINAZ]:
         az_u = par[P_MINAZ]
-    yf = profile_contact(prof_f, cfg[ctab.C_CAMBER_F])[0]
-    yr = profile_contact(prof_r, cfg[ctab.C_CAMBER_R])[0]
-    t_y = wheelbase_line_offset_m(yf, yr, par[P_COMFRAC])
     off = par[P_MRATIO] * (t_y + par[P_COMZ] * ay_u / az_u)     # eq. 4.11
     off = min(max(off, -par[P_MAXOFF]), par[P_MAXOFF])
     aux[A_OFFSET] = off
     # roll reference: steady-turn lean of the resultant plus the bike's lean against it (gyro_correction)
     rr_ok = gy_ok and v > par[P_RRVMIN]
     if rr_ok:
-        if usable:
-            rr = roll_reference_rad(v, yaw_rate_meas, par[P_G], use[S_AY], use[S_AZ])
-        else:
-            rr = roll_reference_rad(v, yaw_rate_meas, par[P_G], 0.0, 1.0)
+        rr = roll_reference_rad(v, yaw_rate_meas, par[P_G], ay_u, az_u)
         aux[A_RREF] += par[P_RRALPHA] * (rr - aux[A_RREF])
     roll_err = aux[A_RREF] - roll
     _put_innov(out, _IN_ROLL, roll_err, par[P_VROLL], rr_ok)
@@ -541,6 +548,14 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     t *= f_v
     tmax = sc_gains[5]
     aux[A_TSTEER] = min(max(t, -tmax), tmax)
+    # direct state correction, rows w1 (u9), q9 and the yaw rate (u10): the K (y - C x) of 4.12 for
+    # the lateral states, so the model's roll cannot wander while the torque loop settles it
+    if gy_ok:
+        x[16] += par[P_LW] * e_x
+        x[18] += par[P_LPSI] * (math.sin(roll) * e_y + math.cos(roll) * e_z)
+    if rr_ok or gy_ok:
+        x[17] += par[P_LRQ] * aux[A_EROLL]
+        x[16] += par[P_LRU] * aux[A_EROLL]
 
     # 2d. GPS (optional): antenna point towards the fix, yaw towards the course
     if fresh[M_LAT] and fresh[M_LON] and meas[M_LAT] == meas[M_LAT] and meas[M_LON] == meas[M_LON] \
@@ -604,6 +619,18 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     out[O_ALR] = res[4]
     out[O_KAF] = res[0]
     out[O_KAR] = res[3]
+    # divergence guard: a model state outside the tables' range (or not finite) restarts the observer
+    # from the measurements on the next tick; counted in observer_resets
+    bad = False
+    for r in range(22):
+        if not (x[r] == x[r]) or abs(x[r]) > 1.0e6:
+            bad = True
+    if abs(x[17]) > par[P_ROLL_MAX] or abs(x[21]) > par[P_STEER_MAX] or out[O_SPEED] > par[P_SPEED_MAX]:
+        bad = True
+    if bad:
+        aux[A_INIT] = 0.0
+        aux[A_RESETS] += 1.0
+    out[_RESETS] = aux[A_RESETS]
     out[_LAG] = ts[1]
     out[_LAG + 1] = ts[3]
     out[_LAG + 2] = ts[0]
@@ -658,6 +685,7 @@ _CAMF = OUT["camber_front_rad"]
 _SUSP = OUT["fork_extension_m"]
 _WFM = OUT["wheel_front_model_radps"]
 _LAG = OUT["slip_angle_front_lagged_rad"]
+_RESETS = OUT["observer_resets"]
 _IN_FORK, _IN_SA, _IN_WX, _IN_WY, _IN_WZ = (OUT[f"innov_{c}"] for c in ("fork", "swingarm", "wx", "wy", "wz"))
 _IN_WF, _IN_WR, _IN_ROLL = OUT["innov_wheel_front"], OUT["innov_wheel_rear"], OUT["innov_roll"]
 assert OUT["slip_ratio_meas_rear"] == _SUSP + 19 and OUT["y_rear_contact_m"] == _WFM + 3
@@ -835,6 +863,8 @@ class ThesisObserver:
         s_fork = noise.sigma_fork_m ** 2 + sus.number("model_sigma_fork_m", gt=0) ** 2
         s_sa = noise.sigma_swingarm_rad ** 2 + sus.number("model_sigma_swingarm_rad", gt=0) ** 2
         st = th.child("steering")
+        inj = th.child("state_correction")
+        l_rq, l_ru = suspension_gains(dt, inj.number("roll_bandwidth_hz", ge=0), inj.number("roll_damping_ratio", gt=0))
         pos = th.child("position")
         gps = th.child("gps_correction")
         track = load_yaml(config_path(*Path(pos.string("origin_track")).parts))
@@ -877,6 +907,12 @@ class ThesisObserver:
             "rollref_vmin": st.number("roll_reference_min_speed_mps", ge=0),
             "k_spin": th.number("wheel_spin_gain", ge=0, le=1),
             "v_ref": st.number("gain_reference_speed_mps", gt=0),
+            "l_w": inj.number("roll_rate_gain", ge=0, lt=1), "l_psi": inj.number("yaw_rate_gain", ge=0, lt=1),
+            "l_rq": l_rq, "l_ru": l_ru,
+            "roll_max": math.radians(th.child("divergence").number("max_roll_deg", gt=0)),
+            "steer_max": math.radians(th.child("divergence").number("max_steer_deg", gt=0)),
+            "speed_max": th.child("divergence").number("max_speed_mps", gt=0),
+            "sur_geom": float(th.child("rider_com").boolean("surrogate_adds_tyre_lean")),
             "fv_min": st.array("gain_factor_range", ndim=1, shape=(2,))[0],
             "fv_max": st.array("gain_factor_range", ndim=1, shape=(2,))[1],
             "eroll_a": st.number("roll_error_tau_s", gt=0) / (st.number("roll_error_tau_s", gt=0) + dt),

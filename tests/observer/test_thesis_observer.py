@@ -1,0 +1,227 @@
+"""The assembled thesis observer (observer/estimator/thesis_observer.py): fast checks on the foundation's
+kinematically consistent synthetic log and on modified copies of it; the several-seed lap evaluation
+against simulator truth is the slow test at the end."""
+from __future__ import annotations
+
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from observer.api import ESTIMATE_NAMES, make_core
+from observer.estimator.thesis_observer import OUT_NAMES, STEP_KEYS, ThesisObserver
+from observer.io.csvlog import LogData, read_log, write_log
+from observer.io.offline import run_offline
+from observer.io.synthetic import synthetic_log
+
+G = 9.81
+
+
+@pytest.fixture(scope="module")
+def core():
+    return ThesisObserver()
+
+
+@pytest.fixture(scope="module")
+def syn(tmp_path_factory, core):
+    """The synthetic log with the wheel radii of the observer's tyres (MF effective rolling radius at
+    the static loads), so that wheel speed and road speed agree as the model sees them."""
+    from observer.tyre.mf62_scalar import tyre_scalar
+    from observer.tyre.params import load_tir
+    r_f = tyre_scalar(load_tir(core.bike.front.tir).to_vector(), 1311.0, 0.0, 0.0, 0.0, 20.0, 0.0)[7]
+    r_r = tyre_scalar(load_tir(core.bike.rear.tir).to_vector(), 1338.0, 0.0, 0.0, 0.0, 20.0, 0.0)[7]
+    path = tmp_path_factory.mktemp("thesis") / "syn.csv"
+    write_log(path, synthetic_log(12.0, seed=3, r_front_m=r_f, r_rear_m=r_r))
+    return read_log(path)
+
+
+def _reference(t):
+    """The synthetic log's prescribed motion (observer/io/synthetic.py)."""
+    tau = t - t[0]
+    v = 22.0 + 8.0 * np.sin(2 * np.pi * tau / 8.0)
+    psi_dot = -0.45 * np.sin(2 * np.pi * tau / 6.0)
+    return v, psi_dot, np.arctan(-v * psi_dot / G)
+
+
+def _modified(log: LogData, **changes) -> LogData:
+    cols = {k: v.copy() for k, v in log.columns.items()}
+    for name, fn in changes.items():
+        cols[name] = fn(cols["t_s"], cols[name])
+    return LogData(cols, path=log.path)
+
+
+def test_core_registered_for_the_daemon():
+    from observer.api import CORE_FACTORIES
+    assert CORE_FACTORIES["thesis"].startswith("observer.estimator.thesis_observer:")
+
+
+def test_estimates_follow_the_prescribed_motion(core, syn):
+    est = core.run_log(syn)
+    t = est["t_s"]
+    v, psi_dot, phi = _reference(t)
+    ok = t > t[0] + 2.0
+    assert np.all(np.isfinite(est["speed_mps"][ok]))
+    speed_rmse = np.sqrt(np.mean((est["speed_mps"][ok] - v[ok]) ** 2))
+    yaw_rate_rmse = np.sqrt(np.mean((est["yaw_rate_radps"][ok] - psi_dot[ok]) ** 2))
+    # the point-mass lean atan(v psi'/g) is not the bike's (tyre width, rider): a few degrees apart
+    roll_rmse = np.degrees(np.sqrt(np.mean((est["roll_rad"][ok] - phi[ok]) ** 2)))
+    # the synthetic inputs (throttle, brakes, strokes) are formulas, not a vehicle's: the model's own
+    # acceleration is off by up to ~1 m/s^2 and the wheel-speed filter carries the difference
+    assert speed_rmse < 1.0, speed_rmse
+    assert yaw_rate_rmse < 0.15, yaw_rate_rmse      # of a +-0.45 rad/s yaw rate to 54 deg of roll
+    assert roll_rmse < 6.0, roll_rmse
+    # the tyre loads carry the whole weight on average (level road, no lift at these speeds to 5 %)
+    fz = est["fz_front_n"][ok] + est["fz_rear_n"][ok]
+    m = core.forces.total_mass_kg
+    assert abs(np.mean(fz) / (m * G) - 1.0) < 0.05
+    # turning right (psi' < 0) needs lateral force to the right (ISO y left: Fy < 0), and vice versa
+    right = psi_dot[ok] < -0.3
+    left = psi_dot[ok] > 0.3
+    fy = est["fy_front_n"][ok] + est["fy_rear_n"][ok]
+    assert np.mean(fy[right]) < -500 and np.mean(fy[left]) > 500
+    # Fy ~ m v psi' (steady turning), within 15 %
+    slope = np.sum(fy * (m * v[ok] * psi_dot[ok])) / np.sum((m * v[ok] * psi_dot[ok]) ** 2)
+    assert abs(slope - 1.0) < 0.15, slope
+
+
+def test_daemon_path_equals_batch_path(core, syn):
+    """step(sample) through the daemon's exact (quantised) samples agrees with the batch kernel."""
+    batch = core.run_log(syn)
+    daemon = run_offline(syn, core)
+    assert set(ESTIMATE_NAMES) <= set(daemon)
+    n = min(len(batch["t_s"]), len(daemon["t_s"]))
+    ok = np.isfinite(batch["speed_mps"][:n]) & np.isfinite(daemon["speed_mps"][:n])
+    assert ok.sum() > 0.9 * n
+    # quantisation to the DBC resolution is the only difference: small, and it stays small
+    d = np.abs(batch["speed_mps"][:n][ok] - daemon["speed_mps"][:n][ok])
+    assert np.median(d) < 0.05 and np.max(d) < 0.5
+    assert np.max(np.abs(batch["roll_rad"][:n][ok] - daemon["roll_rad"][:n][ok])) < math.radians(1.0)
+
+
+def test_step_keys_are_estimates_and_innovations():
+    assert STEP_KEYS[:len(ESTIMATE_NAMES)] == ESTIMATE_NAMES
+    for c in ("fork", "swingarm", "wx", "wy", "wz", "wheel_front", "wheel_rear", "roll"):
+        for pre in ("innov_", "innov_var_", "nis_", "innov_used_"):
+            assert f"{pre}{c}" in OUT_NAMES
+        assert f"innov_{c}" in STEP_KEYS and f"nis_{c}" in STEP_KEYS
+
+
+def test_innovations_and_nis(core, syn):
+    est = core.run_log(syn)
+    ok = est["t_s"] > est["t_s"][0] + 2.0
+    for c in ("fork", "swingarm", "wx", "wy", "wz"):
+        used = est[f"innov_used_{c}"][ok] > 0.5
+        assert used.mean() > 0.99, c
+        nis = est[f"nis_{c}"][ok][used]
+        assert np.all(np.isfinite(nis)) and np.all(nis >= 0)
+        assert np.all(est[f"innov_var_{c}"][ok] > 0)
+    # wheel channels: held pulse samples carry no NIS (NaN), new ones do
+    nf = est["nis_wheel_front"][ok]
+    assert np.isfinite(nf).mean() > 0.05
+
+
+def test_fork_sensor_offset_shows_in_the_fork_innovation(core, syn):
+    base = core.run_log(syn)
+    off = core.run_log(_modified(syn, fork_mm=lambda t, x: x + 5.0))
+    ok = base["t_s"] > base["t_s"][0] + 6.0
+    # 5 mm more compression read -> q1 reads 5 mm lower. The soft correction (0.5 Hz, against the
+    # model's own fork spring) moves the model only a little; the innovation carries the offset
+    # (which is what discovery fits as a stroke-sensor offset)
+    d_nu = np.mean(off["innov_fork"][ok] - base["innov_fork"][ok])
+    assert -0.0052 < d_nu < -0.0035, d_nu
+    d_q1 = np.mean(off["fork_extension_m"][ok] - base["fork_extension_m"][ok])
+    assert -0.0052 < d_q1 < 0.0, d_q1
+
+
+def test_abs_acts_when_the_front_wheel_locks(core, syn):
+    """Front wheel under-rotating by 15 % during braking: slip against the axle speed < target -> ABS."""
+    t = syn.columns["t_s"]
+    brake = syn.columns["brake_front_bar"] > 5.0
+    window = brake & (t > 3.0)
+    assert window.sum() > 200
+    lock = _modified(syn, wheel_front_radps=lambda tt, x: np.where(window, 0.85 * x, x))
+    est = core.run_log(lock)
+    base = core.run_log(syn)
+    # unmodified: ABS acts much less (the synthetic log's brakes are formulas, so the model's axle
+    # speed is off by a few per cent under hard braking and ABS acts there too)
+    assert np.mean(base["abs_front_factor"][window] < 1.0) < 0.5 * np.mean(est["abs_front_factor"][window] < 1.0)
+    assert np.max(est["observer_resets"]) == 0
+    kap = est["slip_ratio_meas_front"][window]
+    assert np.median(kap) < -0.1
+    f = est["abs_front_factor"][window]
+    assert np.min(f) < 0.9
+    # factor = 1 + Kabs (kappa - target) where active (thesis worked example: Kabs 2, target -0.05)
+    active = f < 1.0
+    assert np.all(f[active] >= 0.0)
+
+
+def test_tc_reduces_torque_when_the_rear_wheel_spins(core, syn):
+    t = syn.columns["t_s"]
+    spin = (t > 6.0) & (t < 7.0)
+    est = core.run_log(_modified(syn, wheel_rear_radps=lambda tt, x: np.where(spin, 1.3 * x, x)))
+    base = core.run_log(syn)
+    assert np.max(base["tc_torque_reduction_nm"][t > t[0] + 2]) == 0.0
+    assert np.max(est["tc_torque_reduction_nm"][spin]) > 0.0
+    assert np.median(est["slip_ratio_meas_rear"][spin]) > 0.2
+
+
+def test_lost_ticks_are_caught_up(core, syn):
+    """Removing 40 consecutive ticks (50 ms) does not throw the speed off."""
+    cols = {k: np.delete(v, np.s_[4000:4040]) for k, v in syn.columns.items()}
+    est = core.run_log(LogData(cols, path="gap"))
+    v, _, _ = _reference(est["t_s"])
+    after = (est["t_s"] > 5.05) & (est["t_s"] < 6.0)
+    base = core.run_log(syn)
+    tb = base["t_s"]
+    ref = np.interp(est["t_s"][after], tb, base["speed_mps"])
+    assert np.max(np.abs(est["speed_mps"][after] - ref)) < 0.5
+
+
+def test_estimate_cli_writes_the_columns(tmp_path, syn):
+    log = tmp_path / "syn.csv"
+    write_log(log, syn.columns)
+    out = tmp_path / "est.csv"
+    mcap = tmp_path / "est.mcap"
+    r = subprocess.run([sys.executable, "-m", "observer.cli.main", "estimate", str(log), "--out", str(out),
+                        "--mcap", str(mcap)], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    header = out.read_text().split("\n", 1)[0].split(",")
+    assert header[0] == "t_s"
+    for name in ESTIMATE_NAMES + ("innov_wx", "nis_wheel_front", "camber_thrust_front_n", "fy_fz_front"):
+        assert name in header
+    from observer.io.mcap_log import read_messages
+    topics = {topic for topic, _, _ in read_messages(mcap)}
+    assert {"/observer/estimate", "/observer/tc_abs"} <= topics
+
+
+def test_make_core_builds_the_thesis_core():
+    c = make_core("thesis", None)
+    assert isinstance(c, ThesisObserver)
+
+
+# ----------------------------------------------------------------------------- slow: simulated laps
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [1, 2, 3])
+def test_acceptance_on_simulated_laps(tmp_path, seed):
+    """Issue 7 acceptance: 3 laps of the default track per seed, clean data."""
+    from observer.demo import simulate_lap
+    from observer.estimator.evaluation import compare, read_csv_columns
+    log = tmp_path / f"lap{seed}.csv"
+    simulate_lap(log, seed=seed, laps=3)
+    est = ThesisObserver().run_log(log)
+    res = compare(est, read_csv_columns(str(log)[:-4] + ".truth.csv"))
+    m = res["metrics"]
+    print(seed, m)
+    assert m["speed_mps"] <= 0.3
+    assert m["roll_deg"] <= 1.0
+    assert m["fz_front_rel"] <= 0.05 and m["fz_rear_rel"] <= 0.05
+    assert m["fy_front_rel"] <= 0.10 and m["fy_rear_rel"] <= 0.10
+    assert m["slip_angle_front_deg"] <= 0.3 and m["slip_angle_rear_deg"] <= 0.3
+    # no drift: the last lap is no worse than the first by more than the noise
+    laps = res["laps"]
+    first, last = laps[min(laps)], laps[max(laps)]
+    assert last["roll_rad_rmse"] < first["roll_rad_rmse"] + math.radians(0.3)
+    assert last["speed_mps_rmse"] < first["speed_mps_rmse"] + 0.1

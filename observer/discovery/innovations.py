@@ -43,7 +43,7 @@ from observer.discovery.context import Context, LogContext
 from observer.discovery.fitting import golden_section
 from observer.discovery.residuals import bin_by, estimate_delay_s
 
-PROVIDER_MODULE = "observer.estimate"
+PROVIDER_MODULE = "observer.discovery.observer_provider"   # the thesis observer (issue 7) on the log
 PROVIDER_FUNCTION = "innovations_for_discovery"
 _PROVIDER: Callable | None = None
 
@@ -109,15 +109,38 @@ def _glr(nu: np.ndarray, X: np.ndarray, thin: int) -> tuple[np.ndarray, float]:
     return beta, (n * np.log(rss0 / rss1) if rss1 > 0 and rss0 > 0 else 0.0)
 
 
+#: observer start-up excluded from the innovation causes (initialisation transient of the filter)
+SETTLE_S = 3.0
+
+
+def settled(lc: LogContext) -> np.ndarray:
+    """Samples after the observer's start-up transient (SETTLE_S after its first finite estimate)."""
+    inn = lc.innovations
+    t = lc.log.t_s
+    sp = inn.estimates.get("speed_mps") if inn is not None else None
+    t0 = t[np.argmax(np.isfinite(sp))] if sp is not None and np.isfinite(sp).any() else t[0]
+    return t >= t0 + SETTLE_S
+
+
+def on_straights(lc: LogContext) -> np.ndarray:
+    """Steady straights (context.straight) after start-up: where the nominal model is closest to exact,
+    so a constant offset or bias of an innovation there belongs to the sensor, not to the model's
+    cornering errors (which give clean laps biased innovations of several mm and 0.01 rad/s)."""
+    return lc.straight & settled(lc)
+
+
 def _linear(ctx: Context, cause: str, channel: str, regressor: Callable[[LogContext], np.ndarray],
-            params: Callable[[np.ndarray], dict], practical: Callable[[dict], bool], unit: str) -> Candidate | None:
+            params: Callable[[np.ndarray], dict], practical: Callable[[dict], bool], unit: str,
+            where: Callable[[LogContext], np.ndarray] = settled) -> Candidate | None:
+    """One-regressor LS cause on the samples ``where`` selects (training laps to fit and score,
+    held-out laps to evaluate)."""
     tr_nu, tr_x, parts = [], [], []
     for lc in ctx.logs:
         inn = lc.innovations
         if inn is None or channel not in inn.nu:
             continue
         x = regressor(lc)
-        ok = np.isfinite(inn.nu[channel]) & np.isfinite(x)
+        ok = np.isfinite(inn.nu[channel]) & np.isfinite(x) & where(lc)
         m = lc.train & ok
         tr_nu.append(inn.nu[channel][m])
         tr_x.append(x[m])
@@ -134,7 +157,7 @@ def _linear(ctx: Context, cause: str, channel: str, regressor: Callable[[LogCont
         if inn is None or channel not in inn.nu:
             continue
         xr = regressor(lc)
-        m = lc.held & np.isfinite(inn.nu[channel]) & np.isfinite(xr)
+        m = lc.held & np.isfinite(inn.nu[channel]) & np.isfinite(xr) & where(lc)
         e = inn.nu[channel][m]
         parts.append((e, e - xr[m] * beta[0], lc.block[m]))
     from observer.discovery.causes import _pool
@@ -148,7 +171,19 @@ def _ones(lc):
 
 
 def innovation_candidates(ctx: Context, only: list[str] | None = None) -> list[Candidate]:
-    """All linear innovation causes for every log channel the observer predicts."""
+    """Linear innovation causes.
+
+    * stroke_sensor_offset on fork_mm, rear_stroke_mm, steer_stroke_mm: the mean innovation on steady
+      straights, refined through ``rerun`` (``_offset_through_rerun``): the observer's suspension
+      correction pulls its state towards an offset measurement, so the prior innovation shows only part
+      of the offset (2 of 3 mm on the fork); re-running with the reading corrected and solving for the
+      correction that zeroes the mean training innovation recovers all of it;
+    * channel_delay of a channel the observer corrects with (not of the two prediction-error channels,
+      whose lag is the observer's own steering / swing-arm dynamics).
+    gyro_bias and wheel_radius_error are left to their log-only causes (straights, wheel ratio + GPS):
+    the observer couples channels (a fork offset moves its pitch rate, a rear radius error its road
+    speed and so the front wheel's innovation), so their innovations name the wrong axis or wheel.
+    """
     if not any(lc.innovations is not None for lc in ctx.logs):
         return []
     pr = ctx.settings.practical
@@ -157,24 +192,16 @@ def innovation_candidates(ctx: Context, only: list[str] | None = None) -> list[C
     def want(name):
         return only is None or name in only
 
-    for ch, axis in GYROS.items():
-        if want("gyro_bias"):
-            c = _linear(ctx, "gyro_bias", ch, _ones, lambda b, a=axis: {"axis": a, "radps": float(b[0])},
-                        lambda p: abs(p["radps"]) >= pr.gyro_bias_radps, "rad/s")
-            out += [c] if c else []
     for ch in STROKES:
         if want("stroke_sensor_offset"):
             c = _linear(ctx, "stroke_sensor_offset", ch, _ones, lambda b, c_=ch: {"channel": c_, "mm": float(b[0])},
-                        lambda p: abs(p["mm"]) >= pr.stroke_offset_mm, "mm")
-            out += [c] if c else []
-    for ch, wheel in WHEELS.items():
-        if want("wheel_radius_error"):
-            c = _linear(ctx, "wheel_radius_error", ch, lambda lc, c_=ch: lc.innovations.predicted[c_],
-                        lambda b, w=wheel: {"wheel": w, "scale": float(1.0 / (1.0 + b[0]))},
-                        lambda p: abs(p["scale"] - 1) >= pr.wheel_radius_scale, "rad/s")
-            out += [c] if c else []
+                        lambda p: abs(p["mm"]) >= pr.stroke_offset_mm, "mm", where=on_straights)
+            if c:
+                c = _offset_through_rerun(ctx, c, ch) or c
+                out.append(c)
     if want("channel_delay"):
-        chans = sorted({ch for lc in ctx.logs if lc.innovations is not None for ch in lc.innovations.nu})
+        chans = sorted({ch for lc in ctx.logs if lc.innovations is not None for ch in lc.innovations.nu
+                        if ch in lc.innovations.predicted and ch not in PREDICTION_ONLY})
         for ch in chans:
             c = _linear(ctx, "channel_delay", ch, lambda lc, c_=ch: -_ddt(lc.innovations.predicted[c_], lc.fs_hz),
                         lambda b, c_=ch: {"channel": c_, "s": float(b[0])},
@@ -183,6 +210,57 @@ def innovation_candidates(ctx: Context, only: list[str] | None = None) -> list[C
                 c.parameters["s"] = _refine_delay(ctx, ch, c.parameters["s"])
                 out.append(c)
     return out
+
+
+#: channels that are prediction errors of the observer, not innovations of its correction
+PREDICTION_ONLY = ("steer_stroke_mm", "rear_stroke_mm")
+
+
+def _mean_on(ctx: Context, runs: list, ch: str, mask_attr: str) -> float:
+    vals = []
+    for lc, inn in runs:
+        m = getattr(lc, mask_attr) & on_straights(lc) & np.isfinite(inn.nu[ch])
+        vals.append(inn.nu[ch][m])
+    v = np.concatenate(vals) if vals else np.array([])
+    return float(np.mean(v)) if len(v) else float("nan")
+
+
+def _offset_through_rerun(ctx: Context, c: Candidate, ch: str) -> Candidate | None:
+    """The offset b that zeroes the mean training innovation of ``ch`` on straights when the observer
+    runs on the reading minus b: secant on g(b) = mean nu(b) from g(0) (nominal) and g(b0) (b0 the LS
+    estimate), one more secant step if g is not yet ~0. Held-out errors: nominal innovations against
+    those of the corrected run."""
+    lcs = [lc for lc in ctx.logs if lc.innovations is not None and lc.innovations.rerun is not None
+           and ch in lc.innovations.nu]
+    if not lcs:
+        return None
+    key = f"stroke_sensor_offset.{ch}.mm"
+    try:
+        def run(b):
+            return [(lc, lc.innovations.rerun({key: b})) for lc in lcs]
+        b0, g0 = 0.0, _mean_on(ctx, [(lc, lc.innovations) for lc in lcs], ch, "train")
+        b1 = c.parameters["mm"]
+        r1 = run(b1)
+        g1 = _mean_on(ctx, r1, ch, "train")
+        for _ in range(2):
+            if not np.isfinite(g1) or abs(g1 - g0) < 1e-9 or abs(g1) < 0.02 * abs(b1):
+                break
+            b0, g0, b1 = b1, g1, b1 - g1 * (b1 - b0) / (g1 - g0)
+            r1 = run(b1)
+            g1 = _mean_on(ctx, r1, ch, "train")
+    except KeyError:
+        return None
+    parts = []
+    for lc, inn in r1:
+        m = lc.held & on_straights(lc) & np.isfinite(lc.innovations.nu[ch]) & np.isfinite(inn.nu[ch])
+        parts.append((lc.innovations.nu[ch][m], inn.nu[ch][m], lc.block[m]))
+    from observer.discovery.causes import _pool
+    eb, ea, blk = _pool(parts)
+    pr = ctx.settings.practical
+    return Candidate("stroke_sensor_offset", {"channel": ch, "mm": float(b1)},
+                     c.evidence + f"; observer re-run on the corrected reading: offset {float(b1):.3g} mm zeroes "
+                     f"the mean training innovation on straights", [ch], c.score, abs(b1) >= pr.stroke_offset_mm,
+                     eb, ea, blk, group=c.group, unit="mm")
 
 
 def _ddt(y: np.ndarray, fs: float) -> np.ndarray:
@@ -362,8 +440,11 @@ def _refit(ctx: Context, rf: Refit, passes: int) -> Candidate | None:
             m = getattr(lc, mask_attr)
             for ch, w in rf.channels.items():
                 if ch in inn.nu and ch in lc.innovations.nu:
-                    s = np.sqrt(np.mean(lc.innovations.nu[ch][m] ** 2)) or 1.0
-                    tot += w * float(np.mean(inn.nu[ch][m] ** 2)) / s ** 2
+                    mm = m & settled(lc) & np.isfinite(inn.nu[ch]) & np.isfinite(lc.innovations.nu[ch])
+                    if not mm.any():
+                        continue
+                    s = np.sqrt(np.mean(lc.innovations.nu[ch][mm] ** 2)) or 1.0
+                    tot += w * float(np.mean(inn.nu[ch][mm] ** 2)) / s ** 2
         return tot
 
     res = golden_section(weighted, rf.lo, rf.hi, tol=0.001 * (rf.hi - rf.lo), passes=passes)
@@ -371,7 +452,7 @@ def _refit(ctx: Context, rf: Refit, passes: int) -> Candidate | None:
     for lc, inn in run(res.x):
         for ch in rf.channels:
             if ch in inn.nu and ch in lc.innovations.nu:
-                m = lc.held
+                m = lc.held & settled(lc) & np.isfinite(inn.nu[ch]) & np.isfinite(lc.innovations.nu[ch])
                 parts.append((lc.innovations.nu[ch][m], inn.nu[ch][m], lc.block[m]))
     from observer.discovery.causes import _pool
     eb, ea, blk = _pool(parts)
@@ -417,7 +498,10 @@ def innovations_from_estimate(log_columns: dict[str, np.ndarray], est_columns: d
         if ch in log_columns:
             pred[ch] = np.asarray(log_columns[ch], float) - np.nan_to_num(nu[ch])
     nis_cols = [c for c in est_columns if c.startswith("nis_")]
-    nis = sum(on_log(est_columns[c]) for c in nis_cols) if nis_cols else None
+    nis = None
+    if nis_cols:   # sum over the channels that have a NIS at the step (gated or absent ones are NaN)
+        stack = np.vstack([on_log(est_columns[c]) for c in nis_cols])
+        nis = np.where(np.isfinite(stack).any(axis=0), np.nansum(stack, axis=0), np.nan)
     estimates = {c: on_log(v) for c, v in est_columns.items()
                  if not c.startswith(("innov", "nis_")) and c != "t_s"}
     return Innovations(t, nu, pred, var, nis, len(nis_cols), estimates)

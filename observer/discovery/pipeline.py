@@ -185,7 +185,18 @@ def diagnose_logs(logs: list[LogData], settings: Settings | None = None, *, use_
             best[key] = f
         else:
             rejected.append((f.candidate, f.gain, f"lost to {best[key].candidate.cause} in group {key}"))
-    findings = sorted(best.values(), key=lambda f: (-f.gain.confidence, -f.gain.relative_gain))
+    # a log-only and an innovation-based candidate of the same cause on the same wheel/axis/channel are
+    # two estimates of one thing: report the one with the larger held-out gain
+    by_id: dict[str, Finding] = {}
+    for f in best.values():
+        k = _identity(f.candidate)
+        if k in by_id and by_id[k].gain.relative_gain >= f.gain.relative_gain:
+            rejected.append((f.candidate, f.gain, f"same {k} as a finding with a larger held-out gain"))
+            continue
+        if k in by_id:
+            rejected.append((by_id[k].candidate, by_id[k].gain, f"same {k} as a finding with a larger held-out gain"))
+        by_id[k] = f
+    findings = sorted(by_id.values(), key=lambda f: (-f.gain.confidence, -f.gain.relative_gain))
     unexplained = unexplained_signatures(ctx, [f.candidate for f in findings])
     return Diagnosis(findings, rejected, unexplained, ctx, notes, residual_summaries(ctx))
 

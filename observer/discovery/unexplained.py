@@ -78,7 +78,7 @@ def unexplained_signatures(ctx: Context, findings: list[Candidate], max_items: i
                                                 f"{prof.split_half_corr:.2f}, {amp:.2f} m/s^2 rms): a track "
                                                 "feature such as a grade (g sin(grade))")})
         inn = lc.innovations
-        if inn is not None and inn.nis is not None and inn.nis_dof > 0:
+        if inn is not None and inn.nis is not None and inn.nis_dof > 0 and np.isfinite(inn.nis).any():
             nc = nis_check(inn.nis, inn.nis_dof, decimate=max(1, int(round(fs / 20.0))))
             if not nc.consistent:
                 lo, hi = nc.mean_bounds

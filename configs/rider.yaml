@@ -17,9 +17,10 @@ planning:
                                  # consistent rider rides a little inside the limit, 4.8 Fig. 4.23;
                                  # 0.12 put the apex roll plus the closed loop's overshoot near the
                                  # 60 deg end of the tyres' camber range)
-  roll_max_deg: 54.0             # bike roll limit (Fig. 4.23: Nutts Corner roll reached ~50 deg;
+  roll_max_deg: 52.0             # bike roll limit (Fig. 4.23: Nutts Corner roll reached ~50 deg;
                                  # contact patch reaches the tread edge, 4.6); the closed-loop roll
-                                 # target is clipped here
+                                 # target is clipped here (54 let the hairpin overshoot to ~57 deg with
+                                 # the front tyre sliding)
   brake_decel_max_mps2: 7.0      # braking deceleration from the brakes, before drag and engine braking.
                                  # The stoppie limit of the total deceleration is ~1.2 g (truth plant:
                                  # CoM 0.688 m ahead of the rear contact, 0.557 m high -> 12.1 m/s^2
@@ -27,10 +28,11 @@ planning:
                                  # and the closed-throttle engine braking adds ~1 m/s^2 in the low
                                  # gears, so 8.0 keeps the rear tyre loaded through the dive (10.8
                                  # lifted and locked the rear at the first braking point)
-  wheelie_accel_max_mps2: 7.0    # wheelie-limited acceleration the rider allows (truth plant: the front
+  wheelie_accel_max_mps2: 5.5    # wheelie-limited acceleration the rider allows (truth plant: the front
                                  # unloads fully near 12 m/s^2 quasi-statically, CoM 0.557 m high and
-                                 # 0.70 m behind the front contact; the pitch overshoot of a 1st-gear
-                                 # drive out of the hairpin lifted the front at ~8, so he keeps 7)
+                                 # 0.70 m behind the front contact; with the pitch overshoot of a 1st-gear
+                                 # drive out of the hairpin 7 left the front at ~250 N and the bars
+                                 # flapped, so he keeps the front above ~600 N)
   top_speed_cap_mps: 80.0        # numerical cap on straights (beyond the bike's ~72 m/s)
   turn_curvature_threshold_per_m: 0.004   # |kappa| above this (R < 250 m) counts as a corner
 
@@ -91,8 +93,9 @@ controller:                      # closed loop (needs the plant; gains to be tun
   roll_gain_min_scale: 0.6       # 53 deg) the full gains made the steering oscillate onto the front's limit
   steer_torque_limit_nm: 120.0   # a strong rider's push on the bars (0.35 m half-bar, ~340 N): 80 N m
                                  # saturated while rolling into T1 at 26 m/s and the bike ran wide
-  path_time_constant_s: 1.0      # path tracking (firmware_sim.control.path_curvature_correction): natural
+  path_time_constant_s: 1.4      # path tracking (firmware_sim.control.path_curvature_correction): natural
   path_damping_ratio: 0.9        # period and damping of the lateral error, the same at every speed
+                                 # (1.0 s fought the roll loop in the hairpin: set-point swings of 50 deg)
   path_min_speed_mps: 5.0
   preview_s: 0.45                # the rider looks this far ahead (time) for curvature and roll
   speed_preview_s: 0.2           # the speed set-point is taken this far ahead on the plan (he anticipates

@@ -13,7 +13,9 @@ observer/model/tyre_law.MF62TyreLaw:
 
     Fz_w    = max(0, k_z q_(3|4) + c_z u_(3|4))              vertical tyre
     Vx_w    = wheel-centre speed along the heading,  |Vx|_m = max(|Vx_w|, V_MIN)
-    kappa_w = (Omega_w r_e - Vx_w) / |Vx|_m,  alpha_w = atan(Vsy_w / |Vx|_m)   (ISO-W, r_e from MF 6.2)
+    kappa_w = (Omega_w (r_e - rho_0) - Vsx_w) / |Vx|_m,  alpha_w = atan(Vsy_w / |Vx|_m)   (ISO-W, r_e from
+              MF 6.2, Vsx_w/Vsy_w the contact point's slip velocities, rho_0 = z(0) - q cos(gamma):
+              tyre_law.rolling_slip; upright = (Omega r_e - Vx)/|Vx|, cambered the profile's radius)
     (Fx, Fy, Mx, My, Mz, sigma_x, sigma_y, r_e) = tyre_scalar(pvec_w, Fz, kappa'_w, alpha'_w, gamma_w, Vx_w)
     d(kappa'_w)/dt = (kappa_w - kappa'_w) min(|Vx|_m / sigma_x, RATE_MAX)  (alpha' likewise, sigma_y)
     u_in    = assemble_u_in(q, u, driver, [Fx, Fy, Fz, Mx, Mz]_(f, r), omega_A)          (Table 4.9)
@@ -52,6 +54,7 @@ from observer.forces.aero import aero_forces
 from observer.forces.assemble import assemble_u_in
 from observer.model.generated.kinematics_gen import PARAM_NAMES, kinematics
 from observer.model.kane import KIN, N_KIN, cholesky_solve, evaluate, solve_mu
+from observer.model.tyre_law import rolling_slip, upright_radius
 from observer.tyre.mf62_scalar import tyre_scalar
 
 
@@ -113,6 +116,7 @@ _K_CVXF, _K_CVXR = _K_CVX
 _K_SVYF, _K_SVYR = _K_SVY
 _K_CAMF, _K_CAMR = _K_CAM
 _K_SPINF, _K_SPINR = _K_SPIN
+_K_SVXF, _K_SVXR = KIN["slip_vel_front_x"], KIN["slip_vel_rear_x"]
 
 # mp tuple layout: (p, mass, inertia, r_aero, pvec_front, pvec_rear, vert[kz_f, cz_f, kz_r, cz_r],
 #                   17 packed force arrays of BikeForces.packed(), env)
@@ -124,10 +128,10 @@ _AERO = MP_FORCES + 9
 
 
 @njit(cache=True)
-def _wheel(pv, fz, s_k, s_a, gamma, vx, svy, spin, rate_max, ds, aux, w):
+def _wheel(pv, fz, s_k, s_a, gamma, vx, svy, spin, svx, z0, defl, rate_max, ds, aux, w):
     avx = max(abs(vx), V_MIN_MPS)
     fx, fy, mx, my, mz, sx, sy, re = tyre_scalar(pv, fz, s_k, s_a, gamma, vx, 0.0)
-    kappa = (spin * re - vx) / avx
+    kappa = rolling_slip(spin, re, svx, avx, z0, defl, gamma)   # the Python reference's (tyre_law.py)
     alpha = math.atan(svy / avx)
     rx = min(avx / max(sx, SIGMA_MIN_M), rate_max)
     ry = min(avx / max(sy, SIGMA_MIN_M), rate_max)
@@ -170,9 +174,9 @@ def vehicle_derivative(x, drv, mp, xdot, aux):
     fzr = max(0.0, vert[2] * q[3] + vert[3] * u[3])
     rmax = env[E_RATE_MAX]
     _wheel(mp[MP_PVF], fzf, x[X_S], x[X_S + 1], kin[_K_CAMF], kin[_K_CVXF], kin[_K_SVYF], kin[_K_SPINF],
-           rmax, ds, aux, 0)
+           kin[_K_SVXF], upright_radius(p, 0), q[2], rmax, ds, aux, 0)
     _wheel(mp[MP_PVR], fzr, x[X_S + 2], x[X_S + 3], kin[_K_CAMR], kin[_K_CVXR], kin[_K_SVYR], kin[_K_SPINR],
-           rmax, ds, aux, 1)
+           kin[_K_SVXR], upright_radius(p, 1), q[3], rmax, ds, aux, 1)
     tyre = aux[A_TYRE:A_TYRE + 10].copy()
     omega_A = kin[_K_WX:_K_WX + 3].copy()
     u_in = np.empty(21)

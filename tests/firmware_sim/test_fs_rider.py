@@ -66,7 +66,7 @@ def test_gears_respect_shift_rpm(profile, params):
     dt = params.drivetrain
     rpm = dt.rpm_from_wheel(profile.v_mps / LimitModel(params).r_rear, profile.gear)
     assert rpm.max() <= params.p("shifting", "upshift_rpm") + 1
-    assert profile.gear.min() == 1 and profile.gear.max() >= 4
+    assert profile.gear.min() == 1 and profile.gear.max() >= 3    # straights end near 3rd gear's shift speed
     # down-shifts only while braking
     down = np.flatnonzero(np.diff(profile.gear) < 0) + 1
     assert np.all(profile.ax_mps2[down] <= 0)

@@ -138,3 +138,21 @@ def test_steady_turn_holds(veh):
     assert out["roll_rad"] == pytest.approx(0.5, abs=2e-3)
     assert out["speed_mps"] == pytest.approx(20.0, abs=2e-3)
     assert out["yaw_rate_radps"] == pytest.approx(info["yaw_rate_radps"], rel=1e-2)
+
+
+def test_truth_imu_in_a_steady_turn(veh):
+    """IMU truth (point_kinematics) in a steady turn: the gyro reads the yaw rate resolved in the rolled
+    frame, the accelerometer gravity plus the centripetal acceleration (magnitude sqrt(g^2 + (v r)^2),
+    the IMU point's own path radius differing little), no angular acceleration."""
+    info = veh.steady_state(20.0, 0.5)
+    o = veh.outputs()
+    r = info["yaw_rate_radps"]
+    w = o["omega_a_radps"]
+    mu = o["pitch_frame_mu_rad"]
+    assert w[0] == pytest.approx(r * math.cos(0.5) * math.sin(mu), abs=1e-5)   # A pitched by mu
+    assert w[1] == pytest.approx(r * math.sin(0.5), rel=1e-2)
+    assert w[2] == pytest.approx(r * math.cos(0.5), rel=1e-2)
+    f = np.linalg.norm(o["specific_force_ref_a_mps2"])
+    assert f == pytest.approx(math.hypot(9.81, 20.0 * r), rel=0.01)
+    assert np.abs(o["alpha_a_radps2"]).max() < 1e-6
+    assert o["speed_mps"] == pytest.approx(math.hypot(20.0, info["lateral_speed_mps"]), abs=1e-9)

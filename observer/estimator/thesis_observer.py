@@ -93,7 +93,7 @@ OUT_NAMES: tuple[str, ...] = (
     "slip_ratio_meas_rear", "engine_rpm_model", "rear_drive_torque_nm", "wheel_front_model_radps",
     "wheel_rear_model_radps", "x_rear_contact_m", "y_rear_contact_m",
     "slip_angle_front_lagged_rad", "slip_angle_rear_lagged_rad", "slip_ratio_front_lagged",
-    "slip_ratio_rear_lagged", "observer_resets",
+    "slip_ratio_rear_lagged", "observer_resets", "roll_error_estimate_rad",
     # innovations nu = y - C x^- (discovery: observer/discovery/innovations.py OBSERVER_TO_LOG)
     "innov_fork", "innov_var_fork", "nis_fork", "innov_used_fork",
     "innov_swingarm", "innov_var_swingarm", "nis_swingarm", "innov_used_swingarm",
@@ -631,6 +631,7 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
         aux[A_INIT] = 0.0
         aux[A_RESETS] += 1.0
     out[_RESETS] = aux[A_RESETS]
+    out[_RESETS + 1] = aux[A_EROLL]
     out[_LAG] = ts[1]
     out[_LAG + 1] = ts[3]
     out[_LAG + 2] = ts[0]

@@ -22,7 +22,7 @@ def test_gain_order_enforced():
     with pytest.raises(ValueError, match="g1 > g2"):
         make(g2=25.0)
     node = load_yaml(config_path("observer.yaml")).child("steering_correction")
-    node.data = dict(node.data, g3_nm_s_per_rad=30.0)
+    node.data = dict(node.data, g3_nm_s_per_rad=node.number("g1_nm_s_per_rad") + 10.0)
     with pytest.raises(ConfigError, match="steering_correction.g3_nm_s_per_rad"):
         SteeringCorrection.from_config(node, DT)
     s = SteeringCorrection.load()

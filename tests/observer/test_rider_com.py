@@ -64,7 +64,10 @@ def run_estimator(est, v, w, roll, ay, az, Ty=-0.07, Z=0.55):
 
 @pytest.fixture()
 def est():
-    return RiderComEstimator(RiderComParams.load(), M_M, M_A, DT)
+    # the thesis's surrogate gain (configs/observer.yaml sets 0 for the simulated rider, who does not hang off)
+    import dataclasses
+    params = dataclasses.replace(RiderComParams.load(), surrogate_ay_gain_mps2_per_rad=1.9)
+    return RiderComEstimator(params, M_M, M_A, DT)
 
 
 def test_good_accelerometers_are_used(est):

@@ -41,6 +41,8 @@ vehicle_estimate:                # the rider's model of the machine for planning
   rear_rolling_radius_m: 0.316   # effective rolling radius from the thesis's Ks_r = -10.02 = -1/R^2
                                  # (4.5.5; as configs/bikes/cbr600rr.yaml drivetrain)
   com_height_m: 0.60             # combined CoM height (estimate, typical 600 cc sports bike + rider)
+  frame_mass_fraction: 0.81      # main frame + rider share of the mass (219.6 / 270 kg, configs/bikes): how
+                                 # much his hanging off (rider_lean) moves the combined mass centre
   tyre_crown_radius_m: 0.075     # mean of front/rear crown radii (estimate from 120/70 and 180/55
                                  # tread profiles, Tables 5.9-5.10 give ~0.06-0.09 m)
   air_density_kgpm3: 1.235       # thesis 7.2 (10 C, 1004 mbar)

@@ -118,9 +118,10 @@ def run(args) -> int:
     from firmware_sim.scenarios import ScenarioRider
     from firmware_sim.simulate import run_simulation
     ridden = apply_to_track(track, effects)           # the rider knows the hills of his circuit
-    rider = (Rider(ridden, seed=args.seed, n_laps=args.laps) if args.scenario == "lap"
-             else ScenarioRider(args.scenario))
-    plant = make_plant(track, plant_modifications(effects, float(track.heading(track.start_finish_s_m))))
+    mods = plant_modifications(effects, float(track.heading(track.start_finish_s_m)))
+    rider = (Rider(ridden, seed=args.seed, n_laps=args.laps, hang_off_m_per_rad=mods.rider_lean_m_per_rad)
+             if args.scenario == "lap" else ScenarioRider(args.scenario))   # he knows he hangs off
+    plant = make_plant(track, mods)
     if args.live:
         return _run_live(args, plant, rider, track, effects)
     result = run_simulation(plant, rider, track, effects=effects, seed=args.seed, scenario=args.scenario,

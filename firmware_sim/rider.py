@@ -386,7 +386,10 @@ class Rider:
     """
 
     def __init__(self, track: Track, params: RiderParams | None = None, seed: int = 0, n_laps: int = 1,
-                 g: float = GRAVITY_MPS2):
+                 g: float = GRAVITY_MPS2, hang_off_m_per_rad: float = 0.0):
+        """hang_off_m_per_rad: how far he moves the main frame's mass centre to the inside per rad of roll
+        (the rider_lean effect): he knows it and leans the bike less, roll / (1 + f k / h) with f the
+        frame's share of the mass and h the mass-centre height (small-angle balance of the offset)."""
         self.track = track
         self.params = params or load_rider_params()
         self.g = g
@@ -397,6 +400,7 @@ class Rider:
         sh = self.params.node.child("shifting")
         ve = self.params.node.child("vehicle_estimate")
         self.h_com, self.rc = ve.number("com_height_m"), ve.number("tyre_crown_radius_m")
+        self._hang_off_gain = 1.0 + ve.number("frame_mass_fraction", 0.81, gt=0, le=1) * hang_off_m_per_rad / self.h_com
         self.lim = LimitModel(self.params, LapVariation(), g)
         p0 = self.plans[0]
         self.roll = RollController(self.c, float(p0.roll_rad[0]))
@@ -466,8 +470,8 @@ class Rider:
         self._ax_now = ax_now = float(np.interp(s_spd, plan.s_m, plan.ax_mps2))
         # lateral: path-tracking curvature correction -> roll target -> shaping + PID -> steer torque
         kappa_cmd = kappa_prev + path_curvature_correction(e_y, e_psi, obs.speed_mps, self.c)
-        roll_ref = float(np.clip(roll_target_rad(obs.speed_mps, kappa_cmd, self.h_com, self.rc, self.g),
-                                 -self._roll_max, self._roll_max))
+        roll_ref = float(np.clip(roll_target_rad(obs.speed_mps, kappa_cmd, self.h_com, self.rc, self.g)
+                                 / self._hang_off_gain, -self._roll_max, self._roll_max))
         torque = self.roll.step(roll_ref, obs.roll_rad, obs.roll_rate_radps, dt, obs.speed_mps)
         # longitudinal: speed PI + feed-forward -> wheel torque -> throttle or brakes; gear requests
         # traction limit at the current lean: the friction ellipse with the lateral acceleration g tan(roll)

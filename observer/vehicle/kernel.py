@@ -64,7 +64,8 @@ def _invalidate_stale_cache() -> None:
     changes, drop this file's cached kernels so that they are recompiled (observer/tyre caveat)."""
     here = Path(__file__).resolve()
     root = here.parents[1]
-    deps = [root / "model" / "kane.py", root / "model" / "generated" / "kinematics_gen.py",
+    deps = [root / "model" / "kane.py", root / "model" / "tyre_law.py",
+            root / "model" / "generated" / "kinematics_gen.py",
             root / "tyre" / "mf62_scalar.py", *sorted((root / "forces").glob("*.py"))]
     h = hashlib.sha256()
     for d in deps:

@@ -128,7 +128,7 @@ PAR_NAMES: tuple[str, ...] = (
     "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
     "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max", "l_w",
     "l_psi", "l_rq", "l_ru", "sur_geom", "roll_max",
-    "steer_max", "speed_max",
+    "steer_max", "speed_max", "z0_f", "z0_r",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -138,7 +138,7 @@ N_PAR = len(PAR_NAMES)
  P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
  P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
  P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
- P_SPEED_MAX) = range(N_PAR)
+ P_SPEED_MAX, P_Z0F, P_Z0R) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
@@ -219,7 +219,16 @@ def _tyre_pair(pv_f, pv_r, ts, lin, cfg, q, u, par, aux, dt, tyre, res):
         if fz < 0.0:
             fz = 0.0
         avx = abs(vx) if abs(vx) > vmin else vmin
-        kappa = (spin * re - vx) / avx
+        # slip of a cambered tyre (5.2.11, as observer/model/tyre_law.py rolling_slip and the truth
+        # plant): kappa = (Omega (r_e - rho_0) - Vsx)/|Vx|, rho_0 = z(0) - q cos(gamma); upright this is
+        # MF's (Omega r_e - Vx)/|Vx|, at camber the rolling radius is r_e + z(gamma) - z(0)
+        if w == 0:
+            vsx = lin[ctab.L_SVF_X]
+            rho0 = par[P_Z0F] - q[2] * math.cos(gamma)
+        else:
+            vsx = lin[ctab.L_SVR_X]
+            rho0 = par[P_Z0R] - q[3] * math.cos(gamma)
+        kappa = (spin * (re - rho0) - vsx) / avx
         alpha = math.atan(vsy / avx)
         k0 = ts[2 * w]
         a0 = ts[2 * w + 1]
@@ -596,8 +605,12 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
         q[r] = x[2 * r + 1]
     v_ax_f = lin[ctab.L_CVF_X]
     v_ax_r = lin[ctab.L_CVR_X]
-    kf_meas = slip_ratio(wf, re_f, v_ax_f, par[P_SLIPV]) if wf == wf else 0.0
-    kr_meas = slip_ratio(wr, re_r, v_ax_r, par[P_SLIPV]) if wr == wr else 0.0
+    # rolling radius at the camber: r_e + z(gamma) - z(0) (tyre profile, 4.13 "using the roll angle and
+    # tyre profile data")
+    rr_f = re_f + profile_contact(prof_f, cfg[ctab.C_CAMBER_F])[1] - par[P_Z0F]
+    rr_r = re_r + profile_contact(prof_r, cfg[ctab.C_CAMBER_R])[1] - par[P_Z0R]
+    kf_meas = slip_ratio(wf, rr_f, v_ax_f, par[P_SLIPV]) if wf == wf else 0.0
+    kr_meas = slip_ratio(wr, rr_r, v_ax_r, par[P_SLIPV]) if wr == wr else 0.0
     red = tc_torque_reduction(kr_meas, q[8], tc_roll, tc_tgt, par[P_KTC])
     ff, act_f = abs_step(kf_meas, q[0], aux[A_ABSF] > 0.5, par[P_ABSTF], par[P_ABSSF], par[P_KABS],
                          par[P_ABSMIN], par[P_ABSDIS])
@@ -910,6 +923,7 @@ class ThesisObserver:
             "v_ref": st.number("gain_reference_speed_mps", gt=0),
             "l_w": inj.number("roll_rate_gain", ge=0, lt=1), "l_psi": inj.number("yaw_rate_gain", ge=0, lt=1),
             "l_rq": l_rq, "l_ru": l_ru,
+            "z0_f": self.bike.front.upright_radius_m, "z0_r": self.bike.rear.upright_radius_m,
             "roll_max": math.radians(th.child("divergence").number("max_roll_deg", gt=0)),
             "steer_max": math.radians(th.child("divergence").number("max_steer_deg", gt=0)),
             "speed_max": th.child("divergence").number("max_speed_mps", gt=0),

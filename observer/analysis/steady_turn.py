@@ -25,7 +25,7 @@ import numpy as np
 from scipy import optimize
 
 from observer.model import kane
-from observer.model.linearise import STEADY_TOL, ReducedModel, SteadyStateError
+from observer.model.linearise import STEADY_TOL, ReducedModel, SteadyStateError, rolling_spins
 
 SEED_SPEED_MPS = 20.0
 
@@ -102,7 +102,10 @@ class SteadyTurnSolver:
         for i, r in enumerate(self.free_pos):
             if r in (3, 4):
                 x0[i] = 0.5 * bp.total_mass_kg * g / self.model.law.vertical_stiffness(r - 3)
-        return np.array(x0 + [speed / bp.front.radius_m, speed / bp.rear.radius_m, 0.0, yaw0, 0.0, 0.0])
+        x0 = np.array(x0 + [speed / bp.front.radius_m, speed / bp.rear.radius_m, 0.0, yaw0, 0.0, 0.0])
+        k = len(self.free_pos)
+        x0[k], x0[k + 1] = rolling_spins(self.model, *self.build(x0, speed, roll)[:2])
+        return x0
 
     def solve(self, speed, roll, x0=None) -> SteadyTurn:
         x0 = self.kinematic_guess(speed, roll) if x0 is None else np.asarray(x0, float)
@@ -122,25 +125,132 @@ class SteadyTurnSolver:
         return SteadyTurn(speed, roll, self.pack(q, u), self.extra(trwy, tst), sol.x.copy(),
                           float(tst), float(trwy), float(q[10]), float(u[9]), res)
 
-    def sweep(self, speeds, roll, seed_speed=SEED_SPEED_MPS, max_step_mps=2.5) -> list[SteadyTurn]:
+    def sweep(self, speeds, roll, seed_speed=SEED_SPEED_MPS, max_step_mps=2.5,
+              min_step_mps=0.1) -> list[SteadyTurn]:
         """Steady turns at every speed (any order), by continuation out from seed_speed in steps of at
-        most max_step_mps (intermediate solves are not returned)."""
+        most max_step_mps, halved (down to min_step_mps) where a solve fails (intermediate solves are not
+        returned)."""
         speeds = sorted(float(v) for v in speeds)
         seed = self.solve(seed_speed, roll)
         out = {}
         for branch in ([v for v in speeds if v >= seed_speed], [v for v in reversed(speeds) if v < seed_speed]):
             cur = seed
             for v in branch:
-                n = max(1, int(math.ceil(abs(v - cur.speed_mps) / max_step_mps)))
-                for vv in np.linspace(cur.speed_mps, v, n + 1)[1:]:
-                    x0 = cur.unknowns.copy()
-                    k = len(self.free_pos)
-                    x0[k] *= vv / cur.speed_mps                   # spins scale with speed
-                    x0[k + 1] *= vv / cur.speed_mps
-                    x0[k + 3] *= cur.speed_mps / vv               # yaw rate ~ 1/v at constant a_y
-                    cur = self.solve(vv, roll, x0)
+                step = max_step_mps
+                while cur.speed_mps != v:
+                    vv = v if abs(v - cur.speed_mps) <= step else cur.speed_mps + math.copysign(step, v - cur.speed_mps)
+                    try:
+                        cur = self._continue(cur, vv, roll)
+                    except SteadyStateError:
+                        if step < min_step_mps:
+                            raise
+                        step *= 0.5                               # tight low-speed turns: smaller steps
                 out[v] = cur
         return [out[v] for v in speeds]
+
+    def _continue(self, cur: SteadyTurn, vv: float, roll: float) -> SteadyTurn:
+        x0 = cur.unknowns.copy()
+        k = len(self.free_pos)
+        x0[k] *= vv / cur.speed_mps                   # spins scale with speed
+        x0[k + 1] *= vv / cur.speed_mps
+        x0[k + 3] *= cur.speed_mps / vv               # yaw rate ~ 1/v at constant a_y
+        return self.solve(vv, roll, x0)
+
+
+POWER_GROUPS = {
+    "tyre_front_w": (0, 1, 2, 13, 15),       # Ffwx, Ffwy, Ffwz, Tfwx (Mx), Tfwz (Mz): slip losses, <= 0
+    "tyre_rear_w": (3, 4, 5, 16, 18),
+    "aero_w": (6, 7),                        # lift, drag at R
+    "wheel_torques_w": (14, 17),             # force modules on the wheel spins: mechanical drag, brakes
+    "suspension_frame_w": (8, 9, 10, 11, 12),
+}
+
+
+def power_balance(model, turn: SteadyTurn) -> dict:
+    """Power (W) of every generalised active force in a steady turn, P_k = (Bf[:, k] u_in[k]) . u, grouped
+    (POWER_GROUPS), the solver's drive and steering torques apart, and the inertia forces'
+    (F* - K a) . u. Kinetic energy is constant in a steady turn, so the sum is zero; the drive power must
+    be positive and the tyres' slip power negative (a tyre that puts energy in is a modelling error)."""
+    q, u, s = model.unpack(turn.xr)
+    ws = kane.evaluate_all(q, u, model.params, model.ws)
+    u_in, _ = model.law.inputs_and_rates(q, u, ws.kin, s)
+    a = np.zeros(11)                          # inertial accelerations of the ground speeds in the turn
+    a[6], a[7] = -u[9] * u[7], u[9] * u[6]
+    col = lambda k, val: float((ws.Bf[:, k] * val) @ u)
+    out = {g: sum(col(k, u_in[k]) for k in ks) for g, ks in POWER_GROUPS.items()}
+    out["steer_damper_w"] = col(19, u_in[19])
+    out["drive_w"] = col(17, turn.extra_in[17])
+    out["rider_steer_w"] = col(19, turn.extra_in[19])
+    out["inertia_w"] = float((ws.fstar - ws.K @ a) @ u)
+    out["sum_w"] = float(sum(out.values()))
+    return out
+
+
+def steer_torque_decomposition(model, turn: SteadyTurn) -> dict:
+    """The steady steering torque as the moment balance of the front assembly (fork lower C, steering
+    assembly F, front wheel G) about the steering axis: the joint at the head carries no axial moment but
+    Tsteer, so (N m, + steers left, i.e. against a right-hand turn)
+
+        Tsteer + sum_k e . [(r_k - H) x F_k] + e . M_tyre + sum_i e . [(r_i - H) x m_i (g - a_i)
+                 - (I_i alpha_i + omega_i x I_i omega_i)] = 0
+
+    with H on the axis, e its unit vector. Terms: the front normal load at the knife-edge point of the
+    loaded wheel (mechanical trail) and its change to the true contact on the 5.5 profile (contact
+    migration); Fy and Fx at the contact; MF's Mz (which holds the pneumatic trail) and Mx; gravity,
+    d'Alembert forces and gyroscopic/inertia torques of C, F, G. Internal forces (fork, brake) cancel.
+    Returns the terms, Tsteer (rider + damper) and the residual (zero up to round-off)."""
+    from observer.model.kane import _BODY_FRAME, _BODY_PT, _BODY_ROT, _FR_A, _FR_F, _P_EPS, _P_H, _PT_G, _PT_P, _PT_S
+    bp = model.params
+    q, u, s = model.unpack(turn.xr)
+    ws = kane.evaluate_all(q, u, bp, model.ws)
+    u_in, _ = model.law.inputs_and_rates(q, u, ws.kin, s)
+    u_in = u_in + turn.extra_in
+    mu, res = kane.solve_mu(q, bp.p, ws.mu)
+    muq = -res[1:12] / res[12]
+    z, pos, jac, acc, wmat, alc, rot, gy = kane.body_kinematics(q, u, bp.p, mu, muq @ u)
+    ud = np.zeros(11)
+    ud[6], ud[7] = -u[9] * u[7], u[9] * u[6]       # inertial accelerations of the ground speeds
+    zd = np.zeros(12)
+    zd[:11] = ud
+    zd[11] = muq @ ud - gy[12] / res[12]
+    RA = rot[_FR_A]
+    e = RA @ np.array([-math.sin(bp.p[_P_EPS]), 0.0, math.cos(bp.p[_P_EPS])])
+    H = pos[_PT_P] + RA @ bp.p[_P_H:_P_H + 3]
+    axle = rot[_FR_F][:, 1]
+    xf = np.array([axle[1], -axle[0], 0.0]) / math.hypot(axle[0], axle[1])
+    yf = np.array([-xf[1], xf[0], 0.0])
+    zn = np.array([0.0, 0.0, 1.0])
+    S, G = pos[_PT_S], pos[_PT_G]
+    down = np.cross(axle, xf)
+    down = -down if down[2] > 0 else down
+    rGS = S - G
+    S0 = G + np.linalg.norm(rGS - (rGS @ axle) * axle) * down
+    mom = lambda r, F: float(np.cross(r - H, F) @ e)
+    out = {
+        "fz_mechanical_trail_nm": mom(S0, u_in[2] * zn),
+        "fz_contact_migration_nm": mom(S, u_in[2] * zn) - mom(S0, u_in[2] * zn),
+        "fy_nm": mom(S, u_in[1] * yf),
+        "fx_nm": mom(S, u_in[0] * xf),
+        "mz_nm": float(u_in[15] * (zn @ e)),
+        "mx_nm": float(u_in[13] * (xf @ e)),
+        "gravity_front_assembly_nm": 0.0,
+        "dalembert_front_assembly_nm": 0.0,
+        "gyroscopic_front_assembly_nm": 0.0,
+        "inertia_torque_front_assembly_nm": 0.0,
+    }
+    g = bp.gravity_mps2
+    for b in (2, 3, 5):                             # C, F, G (params.BODY_NAMES)
+        pi, ri = _BODY_PT[b], _BODY_ROT[b]
+        R = rot[_BODY_FRAME[b]]
+        IN = R @ bp.inertia[b] @ R.T
+        w = wmat[ri] @ z
+        out["gravity_front_assembly_nm"] += mom(pos[pi], -bp.mass[b] * g * zn)
+        out["dalembert_front_assembly_nm"] += mom(pos[pi], -bp.mass[b] * (jac[pi] @ zd + acc[pi]))
+        out["gyroscopic_front_assembly_nm"] += float(-np.cross(w, IN @ w) @ e)
+        out["inertia_torque_front_assembly_nm"] += float(-(IN @ (wmat[ri] @ zd + alc[ri])) @ e)
+    out["steer_torque_nm"] = float(u_in[19])
+    out["residual_nm"] = float(sum(out.values()))
+    return out
 
 
 THESIS_FIG_7_10 = "steering torque against the turn at low speed, zero crossing, then into the turn to 60 m/s"
@@ -162,7 +272,8 @@ def analyse(bike_path=None, speeds=None, roll_deg: float = 45.0) -> dict:
     bike = Bike.load(bike_path)
     speeds = speeds or [5.0, 7.5, 10.0, 12.5, 15.0, 20.0, 25.0, 30.0, 35.0, 40.0, 45.0, 50.0, 55.0, 60.0]
     turns = SteadyTurnSolver(bike.model).sweep(speeds, math.radians(roll_deg))
-    rows = [t.to_json() for t in turns]
+    rows = [{**t.to_json(), "steer_torque_terms": steer_torque_decomposition(bike.model, t),
+             "power": power_balance(bike.model, t)} for t in turns]
     tq = [r["steer_torque_nm"] for r in rows]
     return {"bike": bike.path, "roll_deg": roll_deg, "turns": rows,
             "steer_torque_crossing_speed_mps": crossing_speed(speeds, tq),

@@ -16,7 +16,8 @@ tools/gen_eom.py). For every mass-bearing body i (A, B, C, F, D, G) with mass m_
 so K_rs = sum_i m_i v_ir . v_is + w_ir . I_i w_is (symmetric positive definite) and
 f_r = F_r + F*_r(du/dt = 0). Bf (11 x 21) is the matrix of generalised active forces per unit input:
 tyre forces act at the wheel material point at the contact (S front, T rear) in the contact frame
-(x = wheel heading in the road plane, y left, z road normal), aero at R, internal joint forces and
+(x = wheel heading in the road plane, y left, z road normal), the tyre moments Mx, Mz with the angular
+velocity of the wheel's carrier (F front, B rear: the contact patch does not spin with the wheel), aero at R, internal joint forces and
 torques (fork Ffork, swing-arm Tsay, wheel spin Tfwy/Trwy, steer Tsteer) only on their own relative
 coordinate. Sign conventions: observer/model/layout.py. Wheel spins u5, u6 are relative to the carrier
 (fork F, swing-arm B): what the wheel-speed sensors measure.
@@ -39,7 +40,7 @@ _BODY_PT = np.array([POINT_NAMES.index(b) for b in "ABCFDG"])
 _BODY_ROT = np.array([ROT_NAMES.index(b) for b in "ABFFDG"])
 _BODY_FRAME = np.array([FRAME_NAMES.index(b) for b in "ABFFBF"])
 _PT_P, _PT_D, _PT_G, _PT_S, _PT_T = (POINT_NAMES.index(n) for n in "PDGST")
-_ROT_A, _ROT_D, _ROT_G = (ROT_NAMES.index(n) for n in "ADG")
+_ROT_A, _ROT_B, _ROT_F, _ROT_D, _ROT_G = (ROT_NAMES.index(n) for n in "ABFDG")
 _FR_A, _FR_B, _FR_F = (FRAME_NAMES.index(n) for n in "ABF")
 _P_EPS = PARAM_NAMES.index("eps")
 _P_H = PARAM_NAMES.index("H_x")
@@ -229,10 +230,15 @@ def evaluate(q, u, p, mass, inertia, r_aero, mu0, K, fstar, Bf, kin):
         Bf[r, 7] = -(vR @ xh)
         for k in range(3):
             Bf[r, 9 + k] = _dot3(Wp[_ROT_A, :, r], RA[:, k])
-        Bf[r, 13] = _dot3(Wp[_ROT_G, :, r], xf)
-        Bf[r, 15] = Wp[_ROT_G, :, r][2]
-        Bf[r, 16] = _dot3(Wp[_ROT_D, :, r], xr)
-        Bf[r, 18] = Wp[_ROT_D, :, r][2]
+        # Tyre moments Mx, Mz act on the contact patch, which turns with the wheel's carrier (fork F,
+        # swing-arm B), not with the wheel spin: the thesis's points S and U (4.10) have angular velocities
+        # without u5/u6. On the spinning wheel, Mz would drive the spin with Mz sin(camber) and put
+        # Mz Omega sin(camber) of power into the bike (kW in a 50 deg turn), which MF's camber-free trail
+        # moment does not dissipate anywhere. Same as the wheel's partial angular velocity minus its spin.
+        Bf[r, 13] = _dot3(Wp[_ROT_F, :, r], xf)
+        Bf[r, 15] = Wp[_ROT_F, :, r][2]
+        Bf[r, 16] = _dot3(Wp[_ROT_B, :, r], xr)
+        Bf[r, 18] = Wp[_ROT_B, :, r][2]
     Bf[0, 8] = 1.0      # Ffork on the fork extension q1
     Bf[1, 12] = 1.0     # Tsay on the swing-arm angle q2
     Bf[4, 14] = 1.0     # Tfwy on the front wheel spin q5

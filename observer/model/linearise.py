@@ -107,6 +107,21 @@ def _extra(trwy, tsteer):
     return e
 
 
+def rolling_spins(model: ReducedModel, q, u) -> tuple[float, float]:
+    """Wheel spins (u5, u6) at which the wheel points at the contacts do not slide along the heading
+    (slip_vel_*_x = 0; linear in the spins): the start for a steady-state solve. At large camber the
+    contact sits on the profile's shoulder and the rolling radius is well below the upright one."""
+    out = []
+    for w, side in enumerate(("front", "rear")):
+        k = kane.KIN[f"slip_vel_{side}_x"]
+        uu = np.array(u, float)
+        s0 = kane.evaluate_all(q, uu, model.params, model.ws).kin[k]
+        uu[4 + w] += 1.0
+        s1 = kane.evaluate_all(q, uu, model.params, model.ws).kin[k]
+        out.append(u[4 + w] - s0 / (s1 - s0))
+    return out[0], out[1]
+
+
 def steady_state(model: ReducedModel, speed_mps: float, roll_rad: float = 0.0):
     """Steady straight running (roll 0) or steady turn at roll `roll_rad` and ground speed `speed_mps`.
     Returns (xr0, extra_in, info)."""
@@ -158,6 +173,8 @@ def steady_state(model: ReducedModel, speed_mps: float, roll_rad: float = 0.0):
             x0[i] = 0.5 * m * g / model.law.vertical_stiffness(r - 3)
     x0 += [speed_mps / bp.front.radius_m, speed_mps / bp.rear.radius_m, 0.0, yaw_rate0, 0.0, 0.0]
     x0 = np.array(x0, float)
+    k = len(free_pos)
+    x0[k], x0[k + 1] = rolling_spins(model, *build(x0)[:2])
     sol = optimize.least_squares(residual, x0, method="lm", xtol=1e-14, ftol=1e-14, gtol=1e-14,
                                  x_scale="jac", max_nfev=400)
     q, u, trwy, tst = build(sol.x)

@@ -4,7 +4,12 @@ modules (observer/forces): what `motobs analyze modes` linearises for a real mot
 Per wheel, from the model's kinematic outputs (observer/model/kane.py KIN_NAMES, contact frame ISO-W):
     Fz    = max(0, k_z q + c_z dq/dt)          vertical tyre (bike file tyres.*), q = q3 / q4
     Vx    = wheel-centre speed along the heading, Omega = absolute spin about the axle
-    kappa = (Omega r_e - Vx) / |Vx|            (ISO-W: -Vsx/|Vx| with the MF effective rolling radius r_e)
+    kappa = (Omega (r_e - rho_0) - Vsx) / |Vx|  rolling_slip(): Vsx the slip velocity of the wheel point at
+                                               the contact (exact kinematics, contact on the 5.5 profile),
+                                               rho_0 = z(0) - q cos(gamma) the upright loaded radius; upright
+                                               this is MF's (Omega r_e - Vx)/|Vx| (ISO-W -Vsx/|Vx|, 5.2.11),
+                                               cambered the rolling radius r_e drops with the profile
+                                               (r_e + z(gamma) - z(0)), as the contact moves to the shoulder
     alpha = atan(Vsy / |Vx|)                   Vsy: lateral velocity of the wheel point at the contact
     gamma = camber of the wheel
 lagged by the MF relaxation lengths (observer/tyre/relaxation.py: d(kappa')/dt = (kappa - kappa')|Vx|/sigma_x,
@@ -19,9 +24,34 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba import njit
 
+from observer.model.generated.kinematics_gen import PARAM_NAMES
 from observer.model.kane import KIN
 from observer.model.linear_tyre import V_MIN_MPS   # one speed floor for both tyre laws' slip denominators
+
+
+_P_Z0 = ((PARAM_NAMES.index("c4_f"), PARAM_NAMES.index("cc_f")), (PARAM_NAMES.index("c4_r"), PARAM_NAMES.index("cc_r")))
+
+
+@njit(cache=True)
+def upright_radius(p, wheel):
+    """z(0) of the contact profile of wheel 0 (front) / 1 (rear): unloaded centre height, upright (m)."""
+    return p[_P_Z0[wheel][0]] + p[_P_Z0[wheel][1]]
+
+
+@njit(cache=True)
+def rolling_slip(spin_radps, re_m, vsx_mps, avx_mps, z0_m, defl_m, gamma_rad):
+    """Longitudinal slip kappa of a cambered tyre (ISO-W, 5.2.11):
+
+        kappa = (Omega (r_e - rho_0) - Vsx) / |Vx|,    rho_0 = z(0) - q cos(gamma)
+
+    Vsx: slip velocity of the wheel point at the contact (model kinematics: the wheel rolls on its profile,
+    at the wheel-plane radius rho(gamma) = z(gamma) - q cos(gamma)); r_e: MF effective rolling radius (its
+    tread-compression correction r_e - rho_0 upright). Upright this is MF's (Omega r_e - Vx)/|Vx|; at camber
+    the rolling radius is r_e + z(gamma) - z(0). Using MF's upright r_e at 50 deg camber instead made the
+    tyre push (Fx > 0) while its contact slid forward (Vsx > 0): an energy source of Fx Vsx."""
+    return (spin_radps * (re_m - z0_m + defl_m * math.cos(gamma_rad)) - vsx_mps) / avx_mps
 
 
 def forces_for(params):
@@ -77,7 +107,8 @@ class MF62TyreLaw:
         avx = max(abs(vx), V_MIN_MPS)
         gamma = kin[KIN[f"camber_{side}_rad"]]
         re = self._tyre(self.pvec[w], fz, 0.0, 0.0, gamma, vx, 0.0)[7]
-        kappa = (kin[KIN[f"spin_{side}_radps"]] * re - vx) / avx
+        kappa = rolling_slip(kin[KIN[f"spin_{side}_radps"]], re, kin[KIN[f"slip_vel_{side}_x"]], avx,
+                             upright_radius(self.params.p, w), q[2 + w], gamma)
         alpha = math.atan(kin[KIN[f"slip_vel_{side}_y"]] / avx)
         return fz, vx, avx, gamma, kappa, alpha
 

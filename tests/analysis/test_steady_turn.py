@@ -27,7 +27,8 @@ def test_sweep_solves_low_speed_by_continuation(bike):
 
 @pytest.mark.xfail(strict=True, reason="known difference (ARCHITECTURE, observer/analysis): with the thesis's "
                    "tuned D211 tyres and this parameter set the steady torque is into the turn at every speed "
-                   "(-24 N m at 5 m/s .. -15 at 60 m/s); the thesis's low-speed torque is against the turn")
+                   "(-22 N m at 5 m/s .. -15 at 60 m/s; decomposition in observer/analysis/steady_turn.py); the thesis's "
+                   "low-speed torque is against the turn")
 def test_fig_7_10_torque_changes_sign(bike):
     speeds = [5.0, 10.0, 20.0, 40.0, 60.0]
     tq = [t.steer_torque_nm for t in SteadyTurnSolver(bike.model).sweep(speeds, math.radians(45.0))]
@@ -43,3 +44,31 @@ def test_turning_radius_r1_r2_within_1pct(bike):
     assert r["corrected_rel_diff"] < 0.01
     assert -48.0 < r["R2_m"] < -40.0              # thesis -43.7 m
     assert -0.6 < r["com_A_offset_m"] < -0.2       # inside the contact line, thesis ~0.5 m
+
+
+def test_steady_turn_power_balance(bike):
+    """20 m/s, 50 deg: the rear wheel drives (positive torque) and its power is what aero, mechanical drag
+    and tyre slip dissipate; neither tyre puts energy in (before the Mz-on-spin and cambered rolling-radius
+    fixes the front tyre pushed the bike and the turn needed -9 N m of braking)."""
+    from observer.analysis.steady_turn import power_balance
+    st = SteadyTurnSolver(bike.model).sweep([20.0], math.radians(50.0))[0]
+    p = power_balance(bike.model, st)
+    assert st.drive_torque_nm > 0
+    assert p["drive_w"] > 0
+    assert p["tyre_front_w"] < 0 and p["tyre_rear_w"] < 0
+    assert p["aero_w"] < 0 and p["wheel_torques_w"] < 0
+    assert abs(p["sum_w"]) < 1e-3 * p["drive_w"]
+    # aero drag at 20 m/s alone (CdA 0.4078 m^2, rho 1.235): 0.5 rho CdA v^3 = 2015 W
+    assert p["drive_w"] > 2000.0
+
+
+def test_steer_torque_decomposition_closes(bike):
+    """The front assembly's moment balance about the steering axis reproduces the solver's torque, and the
+    big terms have their physical signs in a right-hand turn at 20 m/s, 45 deg: the normal load at the
+    mechanical trail steers into the turn, the lateral force and Mz out of it."""
+    from observer.analysis.steady_turn import steer_torque_decomposition
+    st = SteadyTurnSolver(bike.model).sweep([20.0], math.radians(45.0))[0]
+    d = steer_torque_decomposition(bike.model, st)
+    assert abs(d["residual_nm"]) < 1e-6 * 100.0
+    assert d["steer_torque_nm"] == pytest.approx(st.steer_torque_nm, abs=1e-9)
+    assert d["fz_mechanical_trail_nm"] < -30 and d["fy_nm"] > 30 and d["mz_nm"] > 0

@@ -204,3 +204,23 @@ def test_contact_migrates_along_the_tir_profile():
         y, z = prof.loaded_contact(roll, 0.008)
         assert np.allclose(rW, [0.0, y, -z], atol=1e-12)
         assert abs(pos[7, 2]) < 1e-12                 # front contact on the road
+
+
+def test_tyre_moments_act_with_the_carrier_not_the_wheel_spin(moto):
+    """Mx, Mz act on the contact patch, which turns with the fork (front) / swing-arm (rear), not with the
+    wheel spin (thesis 4.10: the angular velocities of S and U exclude u5): no spin row, and their power is
+    M . omega_carrier. On the spinning, cambered wheel Mz would drive it with Mz sin(camber)."""
+    from observer.model.generated.kinematics_gen import ROT_NAMES
+    q = moto.q_reference()
+    q[8], q[10] = math.radians(50.0), math.radians(-1.0)
+    u = np.zeros(11)
+    u[4], u[5], u[6], u[8], u[9], u[10] = 66.0, 64.0, 20.0, 0.3, -0.46, 0.2
+    ws = kane.evaluate_all(q, u, moto)
+    assert ws.Bf[4, I["Tfwz"]] == 0.0 and ws.Bf[5, I["Trwz"]] == 0.0
+    assert ws.Bf[4, I["Tfwx"]] == 0.0 and ws.Bf[5, I["Trwx"]] == 0.0
+    mu, res = kane.solve_mu(q, moto.p, 0.0)
+    z, pos, jac, acc, wmat, alc, rot, gy = kane.body_kinematics(q, u, moto.p, mu, (-res[1:12] / res[12]) @ u)
+    for col, body in ((I["Tfwz"], "F"), (I["Trwz"], "B")):
+        w_carrier = wmat[ROT_NAMES.index(body)] @ z
+        assert ws.Bf[:, col] @ u == pytest.approx(w_carrier[2], rel=1e-9, abs=1e-12)
+    assert abs(ws.Bf[10, I["Tfwz"]]) > 0.3        # Mz still turns the steering

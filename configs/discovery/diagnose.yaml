@@ -67,3 +67,12 @@ decision:
   split: alternate                    # alternate | first_k
   sectors_if_fewer_laps: 4            # with fewer than this many held-out laps, bootstrap blocks are
                                       # quarter-laps (still contiguous pieces of held-out laps)
+
+# Physical-parameter causes re-fitted through observer re-runs (golden section, 5.4.1). tyre_lateral_grip
+# is left out on purpose: with the present thesis observer (observer/estimator), clean simulated laps
+# (nutts_like, seeds 5 and 101) refit the front grip scale to 0.70 with a 10-11 % held-out gain, and a
+# planted 0.9 refits to 0.72: the observer's own structural error, larger than the effect, so the refit
+# cannot tell a grip change from the nominal model's departure (issue 8 report). Put it back here when the
+# observer's clean-lap steering and suspension innovations are unbiased. Headwind and rider_lean have no
+# re-run key in the observer (its aero uses road speed; it estimates the rider offset itself, eq. 4.11).
+observer_refits: [brake_gain, aero_drag, mass_offset]

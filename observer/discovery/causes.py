@@ -131,11 +131,19 @@ def _finite_like(ys: list[np.ndarray], parts) -> np.ndarray:
 
 
 def _per_lap_means(x: np.ndarray, mask: np.ndarray, lap_id: np.ndarray, min_n: int = 50) -> np.ndarray:
+    """Means of x over each contiguous run of ``mask`` within one lap (each straight of each lap), runs
+    of at least min_n samples: the units whose spread gives the standard error. Per straight rather
+    than per lap so that a log with one training lap still has several units."""
     out = []
-    for lid in np.unique(lap_id[mask & (lap_id >= 0)]):
-        m = mask & (lap_id == lid)
-        if m.sum() >= min_n:
-            out.append(float(np.mean(x[m])))
+    m = mask & (lap_id >= 0)
+    if not m.any():
+        return np.asarray(out)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], m.astype(np.int8), [0]))))
+    for a, b in zip(edges[::2], edges[1::2]):
+        for lid in np.unique(lap_id[a:b]):
+            seg = lap_id[a:b] == lid
+            if seg.sum() >= min_n:
+                out.append(float(np.mean(x[a:b][seg])))
     return np.asarray(out)
 
 

@@ -399,7 +399,7 @@ REFIT_GROUP = {"aero_drag": "drag", "headwind": "drag"}
 
 
 def physical_candidates(ctx: Context, only: list[str] | None = None, *, gate_p: float = 1e-6,
-                        passes: int = 12) -> list[Candidate]:
+                        passes: int = 9) -> list[Candidate]:
     """Gate each physical cause on its binned-innovation signature (PHYSICAL_SIGNATURES), then refit it
     by golden section through ``rerun``. Absolute brackets are used (nominal values can be 0), with
     ``passes`` reductions (the thesis's six passes from a 0.5-1.5 x bracket leave 8 % of it; the wider
@@ -411,12 +411,17 @@ def physical_candidates(ctx: Context, only: list[str] | None = None, *, gate_p: 
     for rf in PHYSICAL_REFITS:
         if only is not None and rf.cause not in only:
             continue
+        if rf.cause not in ctx.settings.observer_refits:
+            continue
         if rf.cause not in gates:
             sig = physical_signature(ctx, rf.cause)
             gates[rf.cause] = sig is not None and sig[1] < gate_p
         if not gates[rf.cause]:
             continue
-        c = _refit(ctx, rf, passes)
+        try:
+            c = _refit(ctx, rf, passes)
+        except KeyError:        # the provider's rerun has no such parameter
+            continue
         if c is not None:
             c.group = REFIT_GROUP.get(rf.cause, rf.cause)
             out.append(c)

@@ -88,6 +88,8 @@ class Settings:
     practical: Practical
     decision: Decision
     source: str
+    observer_refits: tuple[str, ...] = ("tyre_lateral_grip", "brake_gain", "rider_lean", "aero_drag", "headwind",
+                                        "mass_offset")
 
 
 def _numbers(node: ConfigNode, cls, ints=(), given: dict | None = None):
@@ -133,4 +135,10 @@ def load_settings(path: str | Path | None = None) -> Settings:
     decision = Decision(d.number("min_confidence", gt=0, le=1), d.number("max_p_value", gt=0, le=1),
                         d.number("min_relative_gain", ge=0), d.integer("n_boot", ge=100),
                         d.string("split", choices=("alternate", "first_k")), d.integer("sectors_if_fewer_laps", ge=1))
-    return Settings(nominal, segments, practical, decision, str(p))
+    refits = Settings.observer_refits
+    if "observer_refits" in root:
+        raw = root.raw("observer_refits")
+        if not isinstance(raw, list) or not all(isinstance(x, str) for x in raw):
+            raise root.error("observer_refits", "a list of cause names", raw)
+        refits = tuple(raw)
+    return Settings(nominal, segments, practical, decision, str(p), refits)

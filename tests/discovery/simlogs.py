@@ -85,7 +85,7 @@ def _diagnose(spec: SimSpec, root: Path) -> dict:
 
 def _code_stamp() -> str:
     """Modification times of the discovery code and its config: a cached diagnosis is redone when they change."""
-    import observer.discovery as d
+    import observer.discovery.pipeline as d
     here = Path(d.__file__).parent
     files = sorted(here.glob("*.py")) + sorted((here.parents[1] / "configs" / "discovery").glob("*.yaml"))
     return str(max(int(f.stat().st_mtime) for f in files))

@@ -116,7 +116,8 @@ def _fake_observer(delay_channel=None, delay_s=0.0, fork_offset_mm=0.0, wy_bias=
         t = columns["t_s"]
         fs = 1.0 / np.median(np.diff(t))
         rng = np.random.default_rng(5)
-        pred = {"fork_mm": lowpass(columns["fork_mm"], 3.0, fs), "wy_radps": lowpass(columns["wy_radps"], 3.0, fs),
+        pred = {"fork_mm": lowpass(columns["fork_mm"], 3.0, fs),
+                "wy_radps": lowpass(columns["wy_radps"], 3.0, fs) + 0.3 * np.sin(0.9 * t),
                 "steer_stroke_mm": lowpass(columns["steer_stroke_mm"], 3.0, fs) + 2.0 * np.sin(0.7 * t)}
         meas = {k: v + 0.05 * rng.standard_normal(len(t)) for k, v in pred.items()}
         meas["fork_mm"] = meas["fork_mm"] + fork_offset_mm
@@ -136,14 +137,16 @@ def provider_reset():
 
 def test_observer_hook_offset_bias_and_delay(provider_reset):
     log, _ = make_lap_log(4.2, seed=31)
-    innov.register_provider(_fake_observer(delay_channel="steer_stroke_mm", delay_s=0.02, fork_offset_mm=2.0,
+    # the delay on a channel the observer corrects with (steer_stroke_mm is a prediction error only, whose
+    # lag is the observer's own steering dynamics: not a delay candidate)
+    innov.register_provider(_fake_observer(delay_channel="wy_radps", delay_s=0.02, fork_offset_mm=2.0,
                                            wy_bias=0.0))
     d = diagnose_logs([log]).as_dict()
     by = {(f["cause"], f["parameters"].get("channel", f["parameters"].get("axis"))): f for f in d["findings"]}
     assert ("stroke_sensor_offset", "fork_mm") in by
     assert by[("stroke_sensor_offset", "fork_mm")]["parameters"]["mm"] == pytest.approx(2.0, rel=0.25)
-    assert ("channel_delay", "steer_stroke_mm") in by
-    assert by[("channel_delay", "steer_stroke_mm")]["parameters"]["s"] == pytest.approx(0.02, rel=0.25)
+    assert ("channel_delay", "wy_radps") in by
+    assert by[("channel_delay", "wy_radps")]["parameters"]["s"] == pytest.approx(0.02, rel=0.25)
     assert not any(c == "gyro_bias" for c, _ in by)
 
 

@@ -226,3 +226,7 @@ thesis_observer:
     position_gain: 0.05
     yaw_gain: 0.05
     min_speed_mps: 5.0
+    # Age of a fix when it is logged (receiver solution + transfer, "lagged" GPS of 6.6.12): compared
+    # with the antenna's position that long ago (v x latency back along the ground velocity). Estimate,
+    # as installed; the simulator's GPS model uses 0.10 s (configs/sensors.yaml gps.latency_s).
+    latency_s: 0.10

@@ -128,7 +128,7 @@ PAR_NAMES: tuple[str, ...] = (
     "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
     "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max", "l_w",
     "l_psi", "l_rq", "l_ru", "sur_geom", "roll_max",
-    "steer_max", "speed_max", "z0_f", "z0_r",
+    "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -138,7 +138,7 @@ N_PAR = len(PAR_NAMES)
  P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
  P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
  P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
- P_SPEED_MAX, P_Z0F, P_Z0R) = range(N_PAR)
+ P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
@@ -572,11 +572,15 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
         aux[A_LAST_LAT] = meas[M_LAT]
         aux[A_LAST_LON] = meas[M_LON]
         ge, gn = enu_from_geodetic(meas[M_LAT], meas[M_LON], par[P_ALT0], par[P_LAT0], par[P_LON0], par[P_ALT0])
-        if par[P_GPS_ON] > 0.5:
+        # initial heading and position from the first GPS course always; continuous pull only if enabled
+        if par[P_GPS_ON] > 0.5 or aux[A_YAW_INIT] == 0.0:
             for r in range(11):
                 q[r] = x[2 * r + 1]
             axm, aym = _point_on_a(q, par[P_ANTX], par[P_ANTZ])
-            if aux[A_GPS_HAVE] > 0.5 and v > par[P_GPS_VMIN]:
+            # the fix is latency_s old: compare it with where the antenna was then
+            axm -= par[P_GPS_LAT] * x[12]
+            aym -= par[P_GPS_LAT] * x[14]
+            if aux[A_GPS_HAVE] > 0.5 and v > par[P_GPS_VMIN] and (par[P_GPS_ON] > 0.5 or aux[A_YAW_INIT] == 0.0):
                 dxg = ge - aux[A_GPS_X]
                 dyg = gn - aux[A_GPS_Y]
                 if dxg * dxg + dyg * dyg > 0.25:
@@ -593,7 +597,7 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
                         aux[A_YAW_INIT] = 1.0
                         x[13] += ge - axm
                         x[15] += gn - aym
-            if aux[A_YAW_INIT] > 0.5:
+            if aux[A_YAW_INIT] > 0.5 and par[P_GPS_ON] > 0.5:
                 x[13] += par[P_GPS_POS] * (ge - axm)
                 x[15] += par[P_GPS_POS] * (gn - aym)
         aux[A_GPS_X] = ge
@@ -923,6 +927,7 @@ class ThesisObserver:
             "v_ref": st.number("gain_reference_speed_mps", gt=0),
             "l_w": inj.number("roll_rate_gain", ge=0, lt=1), "l_psi": inj.number("yaw_rate_gain", ge=0, lt=1),
             "l_rq": l_rq, "l_ru": l_ru,
+            "gps_latency": gps.number("latency_s", ge=0),
             "z0_f": self.bike.front.upright_radius_m, "z0_r": self.bike.rear.upright_radius_m,
             "roll_max": math.radians(th.child("divergence").number("max_roll_deg", gt=0)),
             "steer_max": math.radians(th.child("divergence").number("max_steer_deg", gt=0)),

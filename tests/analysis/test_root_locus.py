@@ -31,7 +31,8 @@ def test_all_named_modes_stable_upright(upright):
             assert m["named"][n][0] < 0, (m["speed_mps"], n)
 
 
-@pytest.mark.xfail(strict=True, reason="known difference: wobble 15-18 Hz with the thesis's tuned front tyre "
-                   "(Kya/Fz 41/rad) and the Sharp-scaled steering inertia vs the thesis's 8.7-8.9 Hz (docs)")
+@pytest.mark.xfail(strict=True, reason="known difference: wobble 15-18 Hz vs the thesis's 8.7-8.9 Hz; it is the "
+                   "steering assembly against the front tyre's lateral carcass spring (f ~ sqrt(C_y): "
+                   "LATERAL_STIFFNESS x0.4 -> 9.2-13.9 Hz), an estimate the thesis does not give (.tir)")
 def test_wobble_within_35pct(upright):
     assert abs(upright[20.0]["frequency_hz"]["wobble"] - 8.8) <= 0.35 * 8.8

@@ -75,4 +75,7 @@ decision:
 # cannot tell a grip change from the nominal model's departure (issue 8 report). Put it back here when the
 # observer's clean-lap steering and suspension innovations are unbiased. Headwind and rider_lean have no
 # re-run key in the observer (its aero uses road speed; it estimates the rider offset itself, eq. 4.11).
-observer_refits: [brake_gain, aero_drag, mass_offset]
+# mass_offset is left out too: the observer's re-run can change only its load-transfer terms (mass ratio,
+# CoM), not the scheduled model's mass matrix and static sag, so a planted +15 kg refits to -29.5 kg (the
+# bracket edge, seed 6) and the added load shows instead as fork and rear stroke offsets (+2.0, +2.7 mm).
+observer_refits: [brake_gain, aero_drag]

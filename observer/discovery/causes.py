@@ -30,7 +30,7 @@ from observer.discovery.context import Context, LogContext
 from observer.discovery.fitting import golden_section
 from observer.discovery.orders import Demodulator, rpm_notch, track_order
 from observer.discovery.residuals import estimate_delay_s, estimate_shift_s
-from observer.discovery.signals import (derivative, freewheel_mask, highpass, lowpass,
+from observer.discovery.signals import (derivative, freewheel_mask, gps_course_rate, highpass, lowpass,
                                         min_duration, steady_mask, wheel_speed_mps)
 
 # Simulator effect name -> {parameter: unit}, from firmware_sim/effects.py CATALOGUE (issue 6).
@@ -172,12 +172,26 @@ class GyroBias(Cause):
     def candidates(self, ctx: Context) -> list[Candidate]:
         out = []
         thr = ctx.settings.practical.gyro_bias_radps
+        def reading(lc, axis, ch):
+            """The gyro minus what it should read on a straight: 0 for roll and pitch; for yaw the GPS
+            course rate (the yaw rate of the path; removes the slow yaw of straights that are not
+            quite straight, which otherwise dominates the spread of the per-straight means)."""
+            x = lc.log[ch]
+            if axis == "z":
+                cr = lc.cache.get("gps_course_rate")
+                if cr is None:
+                    cr = gps_course_rate(lc.log)
+                    lc.cache["gps_course_rate"] = cr
+                if cr is not None:
+                    x = x - np.where(np.isfinite(cr), cr, 0.0)
+            return x
+
         for axis in ("x", "y", "z"):
             ch = f"w{axis}_radps"
             vals = []
             for lc in ctx.logs:
                 if ch in lc.log.columns:
-                    vals.append(_per_lap_means(lc.log[ch], lc.straight & lc.train, lc.lap_id))
+                    vals.append(_per_lap_means(reading(lc, axis, ch), lc.straight & lc.train, lc.lap_id))
             if not vals:
                 continue
             b, z = _location_and_z(np.concatenate(vals))
@@ -188,7 +202,7 @@ class GyroBias(Cause):
                 if ch not in lc.log.columns:
                     continue
                 m = lc.straight & lc.held
-                x = lc.log[ch][m]
+                x = reading(lc, axis, ch)[m]
                 parts.append((x, x - b, lc.block[m]))
             eb, ea, blk = _pool(parts)
             how = ", ".join(sorted({lc.straight_how for lc in ctx.logs}))
@@ -210,6 +224,52 @@ class WheelRadiusError(Cause):
     gain_metric = ("RMSE of that wheel's road speed against the other wheel's on held-out steady straights "
                    "(m/s)")
 
+    @staticmethod
+    def _moderate(lc) -> np.ndarray:
+        """Straights, brakes off, -1.5 < ax < 4 m/s^2 (the samples of the drive-slip regression)."""
+        lg, s = lc.log, None
+        ax = lowpass(lg["ax_mps2"], 2.0, lg.fs_hz)
+        m = lc.straight & (ax > -1.5) & (ax < 4.0)
+        for b in ("brake_front_bar", "brake_rear_bar"):
+            if b in lg.columns:
+                m &= lg[b] < 1.0
+        return m
+
+    def _intercepts(self, ctx: Context) -> tuple[float, float, dict]:
+        """Lap riding: on straights with the brakes off and moderate acceleration (-1.5..4 m/s^2),
+        log(v_r / v_f) = -log(s_r) + log(s_f) + c ax (drive slip, and the GPS latency for the GPS ratios,
+        are linear in ax to first order): the intercept at ax = 0 is the radius ratio. The same for
+        log(gps / v_wheel) per wheel says which wheel is off."""
+        s = ctx.settings
+        ys, gs, axs, bls = [], {"front": [], "rear": []}, [], []
+        for lc in ctx.logs:
+            lg = lc.log
+            if not lg.has("wheel_front_radps", "wheel_rear_radps", "ax_mps2"):
+                continue
+            fs = lg.fs_hz
+            ax = lowpass(lg["ax_mps2"], 2.0, fs)
+            m = lc.straight & lc.train & (ax > -1.5) & (ax < 4.0)
+            for b in ("brake_front_bar", "brake_rear_bar"):
+                if b in lg.columns:
+                    m &= lg[b] < s.segments.brake_off_bar
+            vf, vr = wheel_speed_mps(lg, s, "front"), wheel_speed_mps(lg, s, "rear")
+            m &= (vf > 5) & (vr > 5)
+            thin = max(1, int(round(fs / 20.0)))
+            idx = np.flatnonzero(m)[::thin]
+            ys.append(np.log(vr[idx] / vf[idx]))
+            axs.append(ax[idx])
+            bls.append(1000 * lc.index + np.floor(lg.t_s[idx]))
+            for w, v in (("front", vf), ("rear", vr)):
+                if "gps_speed_mps" in lg.columns:
+                    gs[w].append(np.log(np.maximum(lg["gps_speed_mps"][idx], 1e-3) / v[idx]))
+        if not ys or sum(len(y) for y in ys) < 20:
+            return float("nan"), 0.0, {"front": float("nan"), "rear": float("nan")}
+        ax, bl = np.concatenate(axs), np.concatenate(bls)
+        rho, z = _intercept_at_zero(np.concatenate(ys), ax, bl)
+        g = {w: (float(np.exp(_intercept_at_zero(np.concatenate(v), ax, bl)[0])) if v else float("nan"))
+             for w, v in gs.items()}
+        return rho, z, g
+
     def candidates(self, ctx: Context) -> list[Candidate]:
         s = ctx.settings
         ratios, gps = [], {"front": [], "rear": []}
@@ -229,13 +289,17 @@ class WheelRadiusError(Cause):
         if not ratios:
             return []
         r = np.concatenate(ratios)
-        if len(r) == 0:
+        if len(r) >= 3:
+            rho, z = _location_and_z(np.log(r))   # log(v_r / v_f)
+            g = {w: float(np.median(np.concatenate(v))) if v and len(np.concatenate(v)) else float("nan")
+                 for w, v in gps.items()}
+        else:
+            # lap riding has no steady straights (full throttle or braking): drive-slip regression instead
+            rho, z, g = self._intercepts(ctx)
+            steadies = {i: (self._moderate(lc), v[1], v[2]) for i, v in steadies.items()
+                        for lc in ctx.logs if lc.index == i}
+        if not np.isfinite(z) or z < 3.0:
             return []
-        rho, z = _location_and_z(np.log(r))   # log(v_r / v_f)
-        if z < 3.0:
-            return []
-        g = {w: float(np.median(np.concatenate(v))) if v and len(np.concatenate(v)) else float("nan")
-             for w, v in gps.items()}
         # rear radius scale s_r: v_r = v / s_r -> v_r/v_f = 1/s_r ; front: v_r/v_f = s_f
         if np.isfinite(g["front"]) and np.isfinite(g["rear"]):
             wheel = "front" if abs(g["front"] - 1) > abs(g["rear"] - 1) else "rear"
@@ -261,13 +325,38 @@ class WheelRadiusError(Cause):
                           eb, ea, blk, unit="m/s", y_meas=_finite_like(ys, parts))]
 
 
-def _per_lap_ratio(num: np.ndarray, den: np.ndarray, mask: np.ndarray, lap_id: np.ndarray) -> np.ndarray:
-    """Per-lap median of the ratio num/den over the masked samples."""
+def _intercept_at_zero(y: np.ndarray, ax: np.ndarray, blocks: np.ndarray) -> tuple[float, float]:
+    """LS fit y = a + b ax; (a, z of a) with the standard error from the scatter of per-block residual
+    means (blocks ~1 s: samples within a block are not independent)."""
+    if len(y) < 20:
+        return float("nan"), 0.0
+    X = np.column_stack([np.ones_like(ax), ax])
+    beta, *_ = np.linalg.lstsq(X, y, rcond=None)
+    res = y - X @ beta
+    ub = np.unique(blocks)
+    if len(ub) < 4:
+        return float(beta[0]), 0.0
+    means = np.array([res[blocks == b].mean() for b in ub])
+    n_eff = len(ub)
+    sxx = np.sum((ax - ax.mean()) ** 2) / len(ax)
+    se = float(np.std(means, ddof=1) * np.sqrt((1.0 + ax.mean() ** 2 / max(sxx, 1e-12)) / n_eff))
+    return float(beta[0]), (abs(float(beta[0])) / se if se > 0 else float("inf"))
+
+
+def _per_lap_ratio(num: np.ndarray, den: np.ndarray, mask: np.ndarray, lap_id: np.ndarray,
+                   min_n: int = 100) -> np.ndarray:
+    """Median of the ratio num/den over each contiguous run of the masked samples within one lap (each
+    steady straight of each lap, as _per_lap_means), runs of at least min_n samples."""
     out = []
-    for lid in np.unique(lap_id[mask & (lap_id >= 0)]):
-        m = mask & (lap_id == lid) & (den > 0) & (num > 0)
-        if m.sum() >= 100:
-            out.append(float(np.median(num[m] / den[m])))
+    m = mask & (lap_id >= 0) & (den > 0) & (num > 0)
+    if not m.any():
+        return np.asarray(out)
+    edges = np.flatnonzero(np.diff(np.concatenate(([0], m.astype(np.int8), [0]))))
+    for a, b in zip(edges[::2], edges[1::2]):
+        for lid in np.unique(lap_id[a:b]):
+            seg = lap_id[a:b] == lid
+            if seg.sum() >= min_n:
+                out.append(float(np.median(num[a:b][seg] / den[a:b][seg])))
     return np.asarray(out)
 
 

@@ -212,8 +212,10 @@ def innovation_candidates(ctx: Context, only: list[str] | None = None) -> list[C
     return out
 
 
-#: channels that are prediction errors of the observer, not innovations of its correction
-PREDICTION_ONLY = ("steer_stroke_mm", "rear_stroke_mm")
+#: channels whose innovation lag is the observer's own dynamics rather than a signal-path delay: the two
+#: prediction errors (not corrected with) and the fork (its suspension correction lags the measured stroke
+#: by 10 ms on clean laps and 18 ms with a hanging-off rider, which passed the gain test as a "delay")
+PREDICTION_ONLY = ("steer_stroke_mm", "rear_stroke_mm", "fork_mm")
 
 
 def _mean_on(ctx: Context, runs: list, ch: str, mask_attr: str) -> float:

@@ -93,8 +93,13 @@ def _code_stamp() -> str:
 
 def diagnosed(specs: list[SimSpec], root: Path, workers: int = 2) -> dict[str, dict]:
     """Simulate (if needed) and diagnose each spec's log, ``workers`` at a time; {name: OUT.json dict}."""
+    def one(s):
+        try:
+            return _diagnose(s, root)
+        except RuntimeError as exc:      # one failed simulation must not hide the other results
+            return {"error": str(exc)}
     with ThreadPoolExecutor(max_workers=workers) as ex:
-        res = list(ex.map(lambda s: _diagnose(s, root), specs))
+        res = list(ex.map(one, specs))
     return {s.name: d for s, d in zip(specs, res)}
 
 

@@ -146,9 +146,7 @@ def _run_live(args, plant, rider, track, effects) -> int:
         return 130
     finally:
         bus.shutdown()
-    print(f"live: {stats.ticks_sent} ticks, {stats.frames_sent} frames, {stats.send_errors} send errors, "
-          f"{stats.late_ticks} late ticks (max lag {stats.max_lag_s * 1e3:.2f} ms), {stats.sim_s:.2f} s simulated "
-          f"in {stats.wall_s:.2f} s")
+    print(stats.summary())                  # late ticks, lateness, underruns, plant margin (firmware_sim/live.py)
     if args.out and measured is not None:
         write_log(args.out, measured)
         print(f"measured: {args.out}")

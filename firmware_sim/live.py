@@ -1,34 +1,38 @@
 """``motobs simulate --live``: the plant runs paced in real time as the logger's firmware and sends the
 logger's frames on a CAN bus (python-can; the frame layout is the foundation's, can_dbc/logger_2d.dbc).
 
-Two threads, as a logger's firmware splits acquisition from the bus driver:
+Split as a logger's firmware splits acquisition from its bus driver:
 
-* producer: steps the plant at 1600 Hz in chunks of ``chunk_s``, feeds each chunk through the
-  streaming logger (``LoggerStream.push``: bit-identical samples to a batch run), quantises the
-  chunk's 800 Hz samples to frames (``observer.io.replay.encode_log``) and puts the chunk on a
-  bounded queue, at most ``max_ahead_s`` of ticks ahead of the sender;
+* producer (a forked child process by default, so the plant's Python code does not compete with the
+  sender for the GIL; or a thread): steps the plant at 1600 Hz in chunks of ``chunk_s`` (20 ms),
+  feeds each chunk through the streaming logger (``LoggerStream.push``: bit-identical samples to a
+  batch run), quantises the chunk's 800 Hz samples to frames (``observer.io.replay.encode_log``)
+  and puts it on a bounded queue, at most ``max_ahead_s`` of ticks ahead of the sender;
 * sender (the calling thread): tick k's burst is due at ``t0 + t_k`` (t_k = the tick's logger time,
-  k / 800 s) against one fixed start ``t0`` on the monotonic clock (``time.perf_counter``), paced by
-  ``observer.io.replay.replay_to_bus`` chunk by chunk. ``t0`` is fixed once the producer has
-  ``lead_s`` of ticks queued (or has finished), so the producer starts with that much slack.
+  (k + 1/2) / 800 s) against one fixed start ``t0`` on the monotonic clock (``time.perf_counter``),
+  paced by ``observer.io.replay.replay_to_bus`` chunk by chunk (its start is put on this run's
+  schedule, so nothing drifts across chunks). ``t0`` is fixed once the producer has ``lead_s`` of
+  ticks queued (or has finished): the producer starts with that much slack.
 
-A tick is never dropped or re-timed: its frames carry its own logger time, and a tick that is not
-ready at its due time (the queue ran dry: an *underrun*) or whose burst is handed to the bus more
-than ``late_after_s`` after its due time is sent as soon as possible, *counted* as late, and the
-schedule stays where it was (the ticks after it are due at their own times, so a backlog is sent
-back to back until the sender has caught up). ``LiveStats`` keeps the late count, the lateness
-quantiles and maximum, the underruns and the producer's own real-time factor (simulated seconds
-per wall second spent computing, i.e. the margin the plant has on this machine); ``summary()`` is
-what ``motobs simulate --live`` prints, with a warning when the plant could not keep real time.
+A tick is never dropped or re-timed: its frames carry its own logger time. A tick that is not ready
+at its due time (the queue ran dry: an *underrun*) or whose burst is handed to the bus more than
+``late_after_s`` (one tick period) after its due time is sent as soon as possible and *counted*
+late; the schedule stays where it was (the ticks after it are due at their own times, so a backlog
+goes out back to back until the sender has caught up). ``LiveStats`` keeps the late count, the
+lateness p50/p99/max, the underruns and the producer's own real-time factor (simulated seconds per
+wall second spent computing: the plant's margin on this machine); ``summary()`` is what ``motobs
+simulate --live`` prints, with a WARNING line when the run did not keep real time.
 
-Lateness of a tick = the time its whole burst has been handed to ``bus.send`` minus its due time
-(the sender's view; ``tick_lateness_from_frames`` gives the receiver's view from the LOG_TICK
-frames' bus timestamps). The producer and the sender share the GIL: while the live run lasts the
-interpreter's switch interval is lowered to ``switch_interval_s`` so a sender woken from its sleep
-gets the GIL within a fraction of a tick instead of Python's default 5 ms (restored afterwards).
+Lateness of a tick (sender's view) = the time its whole burst has been handed to ``bus.send`` minus
+its due time; ``tick_lateness_from_frames`` gives the receiver's view from the LOG_TICK frames' bus
+timestamps, and ``python -m firmware_sim.live [seconds]`` measures a lap start on the virtual bus
+with an in-process receiver. With the thread producer, the interpreter's switch interval is
+lowered to ``switch_interval_s`` while the run lasts, so a sender woken from its sleep gets the GIL
+within a fraction of a tick rather than Python's default 5 ms (restored afterwards).
 
 With ``collect`` the measured columns that were sent are returned, for the CLI to write (``--out``:
-the measured log only; the truth is not kept in live mode).
+the measured log only; the truth is not kept in live mode). With the process producer the caller's
+plant and rider objects are not advanced (the child steps its copies).
 """
 from __future__ import annotations
 
@@ -236,7 +240,8 @@ def run_live(plant: Plant, rider, track: Track, bus: can.BusABC, *, effects: lis
     lags: list[np.ndarray] = []
     error = None
     try:
-        sys.setswitchinterval(switch_interval_s)
+        if producer == "thread":
+            sys.setswitchinterval(switch_interval_s)     # the sender gets the GIL back within ~50 us
         prod.start()
         if paced:
             while prod.queue.qsize() < lead_chunks and prod.alive():

@@ -36,6 +36,7 @@ plant and rider objects are not advanced (the child steps its copies).
 """
 from __future__ import annotations
 
+import gc
 import queue
 import sys
 import threading
@@ -75,6 +76,9 @@ class LiveStats:
     start_perf_s: float = 0.0        # t0 on time.perf_counter
     start_wall_s: float = 0.0        # t0 on time.time (the clock of the frames' timestamps)
     lag_s: np.ndarray = field(default_factory=lambda: np.zeros(0), repr=False)   # per sent tick
+    max_ready_lag_s: float = 0.0     # worst (chunk ready - its first tick's due time); > 0: underrun
+    worst_1s_realtime_factor: float = float("inf")   # producer, slowest 1 s of simulated time
+    lead_s: float = 0.0              # the look-ahead the run started with
 
     @property
     def producer_realtime_factor(self) -> float:
@@ -95,11 +99,16 @@ class LiveStats:
         s += (f"{self.late_ticks} late ticks (> {self.late_after_s * 1e3:.2f} ms), lateness p50 "
               f"{self.median_lag_s * 1e3:.2f} ms, p99 {self.p99_lag_s * 1e3:.2f} ms, max {self.max_lag_s * 1e3:.2f} ms; "
               f"{self.underruns} underruns ({self.underrun_ticks} ticks not ready when due); "
-              f"plant+sensors at {rtf:.2f}x real time")
+              f"plant+sensors at {rtf:.2f}x real time (slowest 1 s: {self.worst_1s_realtime_factor:.2f}x)")
+        if self.max_ready_lag_s > 0:
+            s += (f"; a start {self.max_ready_lag_s:.2f} s later (lead_s {self.lead_s + self.max_ready_lag_s:.2f} s) "
+                  f"would have had every tick computed in time")
         if not self.kept_real_time:
-            why = (f"the plant computes only {rtf:.2f}x real time on this machine" if rtf < 1.0 + 0.05
-                   else "the sender was held off (machine load)" if self.underruns == 0
-                   else f"the plant's margin ({rtf:.2f}x real time on average) did not cover its slow stretches")
+            why = (f"the plant computes only {rtf:.2f}x real time on this machine: it cannot keep real time"
+                   if rtf < 1.0 else
+                   f"the plant's margin ({(rtf - 1) * 100:.0f} % over real time on average) did not cover its slow "
+                   f"stretches or the machine's load" if self.underruns else
+                   "every tick was computed in time; the sender itself was held off the CPU (machine load)")
             s += (f"\nWARNING: live mode did not keep real time: {self.late_ticks} of {self.ticks_sent} ticks late "
                   f"(max {self.max_lag_s * 1e3:.1f} ms), {self.underruns} underruns; {why}. Late ticks were sent "
                   f"as soon as ready with their own logger time; none was dropped or re-timed.")
@@ -232,7 +241,8 @@ def run_live(plant: Plant, rider, track: Track, bus: can.BusABC, *, effects: lis
     max_chunks = max(2, int(np.ceil(max_ahead_s / chunk_sim_s)))
     lead_chunks = min(max_chunks, max(1, int(np.ceil(lead_s / chunk_sim_s))))
     layout = logger_layout()
-    stats = LiveStats(paced=paced, late_after_s=late_after_s)
+    stats = LiveStats(paced=paced, late_after_s=late_after_s, lead_s=lead_s)
+    progress: list[tuple[float, float]] = [(0.0, 0.0)]           # (simulated s, producer compute s)
     prod = (_ProcessProducer if producer == "process" else _ThreadProducer)(
         (plant, rider, logger), dict(duration_s=duration_s, steps=steps), max_chunks)
     old_switch = sys.getswitchinterval()
@@ -242,6 +252,8 @@ def run_live(plant: Plant, rider, track: Track, bus: can.BusABC, *, effects: lis
     try:
         if producer == "thread":
             sys.setswitchinterval(switch_interval_s)     # the sender gets the GIL back within ~50 us
+        gc.freeze()      # the startup heap (plant, kernels, configs) out of the collector's walks: a full
+        #                  collection over it stalled the sender for 100s of ms
         prod.start()
         if paced:
             while prod.queue.qsize() < lead_chunks and prod.alive():
@@ -272,8 +284,10 @@ def run_live(plant: Plant, rider, track: Track, bus: can.BusABC, *, effects: lis
                 break
             _, parts, cols, ready, stats.sim_s, stats.compute_s = item
             plan = ReplayPlan(parts[0], layout, *parts[1:])
+            progress.append((stats.sim_s, stats.compute_s))
             if paced:
                 stats.underrun_ticks += int(np.count_nonzero(start + plan.t_s < ready))
+                stats.max_ready_lag_s = max(stats.max_ready_lag_s, ready - (start + float(plan.t_s[0])))
             n_sent, lag = _send_chunk(plan, bus, start if paced else None, stop_event, bitrate, stats)
             if paced:
                 lags.append(lag)
@@ -285,8 +299,10 @@ def run_live(plant: Plant, rider, track: Track, bus: can.BusABC, *, effects: lis
     finally:
         prod.stop()
         sys.setswitchinterval(old_switch)
+        gc.unfreeze()
     if error is not None:
         raise RuntimeError(f"motobs simulate --live: the plant producer failed:\n{error}")
+    stats.worst_1s_realtime_factor = _worst_window_rtf(np.array(progress), 1.0)
     if lags:
         lag = np.concatenate(lags)
         stats.lag_s = lag
@@ -296,6 +312,20 @@ def run_live(plant: Plant, rider, track: Track, bus: can.BusABC, *, effects: lis
         stats.median_lag_s = float(np.median(lag)) if len(lag) else 0.0
     measured = {c: np.concatenate([p[c] for p in sent]) for c in sent[0]} if (collect and sent) else None
     return stats, measured
+
+
+def _worst_window_rtf(progress: np.ndarray, window_s: float) -> float:
+    """Slowest producer speed (simulated s / compute s) over any ``window_s`` of simulated time
+    (the whole run if shorter); progress rows are cumulative (sim_s, compute_s) per chunk."""
+    sim, cpu = progress[:, 0], progress[:, 1]
+    if len(sim) < 2 or sim[-1] <= 0:
+        return float("inf")
+    if sim[-1] <= window_s:
+        return float(sim[-1] / cpu[-1]) if cpu[-1] > 0 else float("inf")
+    j = np.searchsorted(sim, sim + window_s - 1e-9)
+    ok = j < len(sim)
+    dsim, dcpu = sim[j[ok]] - sim[ok], cpu[j[ok]] - cpu[ok]
+    return float(np.min(dsim / np.maximum(dcpu, 1e-12)))
 
 
 def _wait_for_item(prod, stop_event):
@@ -369,18 +399,38 @@ def measure_on_virtual_bus(seconds: float = 5.0, *, seed: int = 0, run=None, **k
     channel = f"motobs_live_measure_{time.monotonic_ns()}"
     tx = can.Bus(interface="virtual", channel=channel)
     rx = can.Bus(interface="virtual", channel=channel)
-    try:
-        stats, _ = run(plant, rider, track, tx, effects=[], seed=seed, duration_s=seconds, **kw)
-        msgs = []
+    tick = logger_layout().tick
+    t_s: list[float] = []
+    stamp: list[float] = []
+    n_frames = [0]
+    done = threading.Event()
+
+    def drain() -> None:
         while (m := rx.recv(timeout=0.0)) is not None:
-            msgs.append(m)
+            n_frames[0] += 1
+            if m.arbitration_id == tick.frame_id:
+                t_s.append(tick.decode(bytes(m.data))[0])
+                stamp.append(m.timestamp)
+
+    def receiver() -> None:          # as a bus node would: read as frames come (no backlog on the heap)
+        while not done.is_set():
+            drain()
+            time.sleep(0.02)
+
+    rx_thread = threading.Thread(target=receiver, name="motobs-live-measure-rx", daemon=True)
+    try:
+        rx_thread.start()
+        stats, _ = run(plant, rider, track, tx, effects=[], seed=seed, duration_s=seconds, **kw)
     finally:
+        done.set()
+        rx_thread.join()
+        drain()
         tx.shutdown()
         rx.shutdown()
     t0 = getattr(stats, "start_wall_s", None) or None
-    view = tick_lateness_from_frames(msgs, t0)
-    lag = view["lag_s"]
-    out = {"ticks": float(len(lag)), "frames": float(len(msgs)),
+    off = np.asarray(stamp) - np.asarray(t_s)
+    lag = off - (float(off.min()) if t0 is None else t0)
+    out = {"ticks": float(len(lag)), "frames": float(n_frames[0]),
            "late_ticks": float(np.count_nonzero(lag > TICK_PERIOD_S)),
            "p50_lag_ms": float(np.median(lag)) * 1e3, "p99_lag_ms": float(np.quantile(lag, 0.99)) * 1e3,
            "max_lag_ms": float(lag.max()) * 1e3, "t0_from_sender": float(t0 is not None)}

@@ -35,7 +35,9 @@ mcap:
   tc_abs_every_ticks: 2                  # /observer/tc_abs at 400 Hz = OBS_TC_ABS (2.5 ms)
 
 observer:
-  core: kinematic                        # factory name in observer.api.CORE_FACTORIES
+  core: thesis                           # factory name in observer.api.CORE_FACTORIES: thesis = the
+                                         # thesis observer (observer/estimator/thesis_observer.py);
+                                         # kinematic = the baseline below
   kinematic:                             # observer/baseline.py (a baseline, not the thesis observer)
     # Effective rolling radii from the tyre sizes (120/70 ZR17 front, 180/55 ZR17 rear) on a 17 in
     # (431.8 mm) rim: 0.5*431.8 + 0.70*120 = 299.9 mm, 0.5*431.8 + 0.55*180 = 314.9 mm free radius,

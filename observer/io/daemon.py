@@ -26,6 +26,7 @@ from __future__ import annotations
 
 import logging
 import math
+import os
 import threading
 import time
 from dataclasses import dataclass, field
@@ -81,9 +82,17 @@ class DaemonConfig:
     observer_node: ConfigNode = field(repr=False, compare=False)
 
 
+DAEMON_CONFIG_ENV = "MOTOBS_DAEMON_CONFIG"
+
+
 def load_daemon_config(path: str | Path | None = None) -> DaemonConfig:
-    """Read and validate a daemon config; ConfigError names file, key path and expectation."""
-    path = Path(path) if path else config_path("daemon.yaml")
+    """Read and validate a daemon config; ConfigError names file, key path and expectation.
+
+    Without a path: $MOTOBS_DAEMON_CONFIG if set (a service unit or a test harness points every
+    daemon it starts at one file), else configs/daemon.yaml."""
+    if not path:
+        path = os.environ.get(DAEMON_CONFIG_ENV) or config_path("daemon.yaml")
+    path = Path(path)
     node = load_yaml(path)
     dbc = node.child("dbc")
     bus = node.child("bus")

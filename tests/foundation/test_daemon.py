@@ -160,9 +160,10 @@ def test_config_missing_dbc_file(tmp_path):
         load_daemon_config(p)
 
 
-def test_default_config_loads():
+def test_default_config_loads(monkeypatch):
+    monkeypatch.delenv("MOTOBS_DAEMON_CONFIG")
     cfg = load_daemon_config()
-    assert cfg.core == "kinematic" and cfg.bus_silent_s == 0.1 and cfg.status_period_s == 0.01
+    assert cfg.core == "thesis" and cfg.bus_silent_s == 0.1 and cfg.status_period_s == 0.01
     assert len(FAULT_SIGNALS) == 10
 
 

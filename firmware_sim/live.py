@@ -212,7 +212,7 @@ class _ProcessProducer:
 
 
 def default_producer() -> str:
-    """"process" where fork exists (Linux), else "thread"."""
+    """The default producer: ``"process"`` where fork exists (Linux), else ``"thread"``."""
     import multiprocessing as mp
     return "process" if "fork" in mp.get_all_start_methods() else "thread"
 

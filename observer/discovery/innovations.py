@@ -400,7 +400,7 @@ PHYSICAL_REFITS: tuple[Refit, ...] = tuple(
 REFIT_GROUP = {"aero_drag": "drag", "headwind": "drag"}
 
 
-def physical_candidates(ctx: Context, only: list[str] | None = None, *, gate_p: float = 1e-6,
+def physical_candidates(ctx: Context, only: list[str] | None = None, *, gate_p: float = 0.05,
                         passes: int = 9) -> list[Candidate]:
     """Gate each physical cause on its binned-innovation signature (PHYSICAL_SIGNATURES), then refit it
     by golden section through ``rerun``. Absolute brackets are used (nominal values can be 0), with
@@ -456,16 +456,22 @@ def _refit(ctx: Context, rf: Refit, passes: int) -> Candidate | None:
 
     res = golden_section(weighted, rf.lo, rf.hi, tol=0.001 * (rf.hi - rf.lo), passes=passes)
     parts = []
+    # held-out errors of each channel in units of its nominal training RMS (the objective's weighting),
+    # so that channels in mm, rad/s and m/s^2 pool without the one in the largest unit deciding
     for lc, inn in run(res.x):
-        for ch in rf.channels:
+        for ch, w in rf.channels.items():
             if ch in inn.nu and ch in lc.innovations.nu:
+                tr = lc.train & settled(lc) & np.isfinite(lc.innovations.nu[ch])
+                sc = float(np.sqrt(np.mean(lc.innovations.nu[ch][tr] ** 2))) if tr.any() else 1.0
+                k = np.sqrt(w) / (sc or 1.0)
                 m = lc.held & settled(lc) & np.isfinite(inn.nu[ch]) & np.isfinite(lc.innovations.nu[ch])
-                parts.append((lc.innovations.nu[ch][m], inn.nu[ch][m], lc.block[m]))
+                parts.append((k * lc.innovations.nu[ch][m], k * inn.nu[ch][m], lc.block[m]))
     from observer.discovery.causes import _pool
     eb, ea, blk = _pool(parts)
     return Candidate(rf.cause, rf.out(res.x), f"{rf.key} refitted by golden section on [{rf.lo:g}, {rf.hi:g}] "
                      f"({res.passes} passes, {res.evaluations} model runs): {rf.nominal:g} -> {res.x:.4g}",
-                     list(rf.channels), float(weighted(rf.nominal) - res.fx), rf.practical(res.x), eb, ea, blk)
+                     list(rf.channels), float(weighted(rf.nominal) - res.fx), rf.practical(res.x), eb, ea, blk,
+                     unit="x nominal training RMS (weighted channels)")
 
 
 # ----------------------------------------------------------------------------- from an estimate CSV

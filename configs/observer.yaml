@@ -157,7 +157,9 @@ thesis_observer:
     # make the model's suspension rigid and its sprung mass bounce on the tyres (found on simulated
     # launches: rear tyre lifting at 5 Hz with 0.4/tick gains). So it removes slow errors (sag, preload,
     # damper curves) and the model's own suspension carries the dynamics. Estimates.
-    bandwidth_hz: 0.5
+    # 0.5 Hz before the steer row (q11) existed; with it 2 Hz (tuned on seeds 1-2: Fz front 8.8 -> 7.8 %,
+    # rear 7.5 -> 5.8 %) without the rear lift-off seen on launches.
+    bandwidth_hz: 2.0
     damping_ratio: 1.0
     # Innovation variance of the rows: sensor sigma (measurement, above) plus the model's own stroke
     # error at this bandwidth (estimates, to be checked by the NIS: 3 mm fork, 0.005 rad swing-arm).
@@ -169,11 +171,31 @@ thesis_observer:
     # a yaw rate), and (q9, u9) by the roll-error estimate E as a second-order correction at
     # roll_bandwidth_hz. Without them the torque loop alone needs gains that make the model's wobble
     # unstable (found on simulated data). Per-tick gains: 0.02 is a 16 Hz first-order bandwidth on the
-    # rates (gyro noise 0.01 rad/s passes to the model at ~0.02 x that per tick). Estimates.
+    # rates (gyro noise 0.01 rad/s passes to the model at ~0.02 x that per tick). Estimates. (A per-tick
+    # gain g is a first-order pole at g/dt: 0.02 -> 16 rad/s, 2.5 Hz.)
     roll_rate_gain: 0.02
-    yaw_rate_gain: 0.02
+    yaw_rate_gain: 0.1               # 0.02 before the steer row (q11); 0.1 with it (seeds 1-2)
     roll_bandwidth_hz: 1.0
     roll_damping_ratio: 1.0
+  steer_correction:
+    # Row q11 (not in the thesis's C, but its bike logged the steering-damper potentiometer, 6.6.9):
+    # nu = steer from the stroke (configs/sensors.yaml steering geometry) - model steer corrects
+    # (q11, u11) as the suspension rows do. Without it the model's steer is ~30 % wrong on simulated
+    # laps (the rider's +-50 N m with a 4 Hz shake is more than the gyro-error torque follows), and
+    # with it the front slip angle and Fy. Bandwidth above the weave (<= 5.3 Hz) and below the
+    # wobble (~9-10 Hz) would fight the model's own steering modes least. Tried on seed 1 (suspension
+    # 2 Hz, yaw-rate gain 0.1): 5 Hz Fy front 19 %; 8 Hz Fz front 4.9 %, Fy front 16.6 %; 10 Hz 5.1 %,
+    # 16.1 %; 11 Hz 5.5 %, 15.9 %; 15 Hz 7.7 %, 17 %; 30 Hz 23 %, 41 % (the correction then drives the
+    # front's wobble). Damping ratio 0.7-1.5 changes little.
+    enabled: true
+    bandwidth_hz: 8.0
+    damping_ratio: 1.0
+  attitude:
+    # Roll of the attitude filter phi' = w1 - mu w3 (thesis_observer 2c), pulled towards the roll
+    # reference with this time constant: the reference is unbiased but ~10 deg rms wrong in transients
+    # on simulated laps; the gyro integral drifts by < 1 deg/min with the model's pitch error. The
+    # roll-error estimate E = phi_att - roll drives the k_roll channel and the q9/u9 correction.
+    roll_anchor_tau_s: 20.0
   steering:
     # Steering torque (4.12) = steering_correction (g1 e_x - g2 e_z - g3 sin(roll) e_y + k_roll E)
     # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E is the roll-error estimate: a

@@ -71,10 +71,10 @@ from observer.tyre.relaxation import relax_step
 MEAS_CHANNELS: tuple[str, ...] = (
     "throttle_pct", "gear", "rpm", "brake_front_bar", "brake_rear_bar", "wx_radps", "wy_radps", "wz_radps",
     "ax_mps2", "ay_mps2", "az_mps2", "wheel_front_radps", "wheel_rear_radps", "fork_mm", "rear_stroke_mm",
-    "gps_lat_deg", "gps_lon_deg", "gps_speed_mps",
+    "gps_lat_deg", "gps_lon_deg", "gps_speed_mps", "steer_stroke_mm",
 )
 (M_THR, M_GEAR, M_RPM, M_BF, M_BR, M_WX, M_WY, M_WZ, M_AX, M_AY, M_AZ, M_WF, M_WR, M_FORK, M_REAR,
- M_LAT, M_LON, M_GSPD) = range(len(MEAS_CHANNELS))
+ M_LAT, M_LON, M_GSPD, M_STEER) = range(len(MEAS_CHANNELS))
 N_MEAS_IN = len(MEAS_CHANNELS)
 
 #: Kernel outputs, in order (estimate names first: observer/api.py ESTIMATE_NAMES, truth column names).
@@ -128,7 +128,7 @@ PAR_NAMES: tuple[str, ...] = (
     "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
     "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max", "l_w",
     "l_psi", "l_rq", "l_ru", "sur_geom", "roll_max",
-    "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency",
+    "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency", "att_alpha", "l_sq", "l_su",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -138,19 +138,19 @@ N_PAR = len(PAR_NAMES)
  P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
  P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
  P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
- P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT) = range(N_PAR)
+ P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT, P_ATT_ALPHA, P_LSQ, P_LSU) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
     "init", "du6dt", "abs_f", "abs_r", "int_yaw", "int_roll", "roll_ref", "tsteer", "offset", "re_f", "re_r",
     "gps_have", "gps_x", "gps_y", "yaw_init", "tick", "ct_f", "ct_r", "a_model", "last_lat", "last_lon", "e_roll",
-    "resets",
+    "resets", "roll_att",
 )
 AUX = {n: i for i, n in enumerate(AUX_NAMES)}
 N_AUX = len(AUX_NAMES)
 (A_INIT, A_DU6, A_ABSF, A_ABSR, A_INTY, A_INTR, A_RREF, A_TSTEER, A_OFFSET, A_REF, A_RER, A_GPS_HAVE,
  A_GPS_X, A_GPS_Y, A_YAW_INIT, A_TICK, A_CTF, A_CTR, A_AMODEL, A_LAST_LAT, A_LAST_LON, A_EROLL,
- A_RESETS) = range(N_AUX)
+ A_RESETS, A_ROLL_ATT) = range(N_AUX)
 
 # WGS84 (a physical definition, as firmware_sim/geodesy.py)
 _WGS84_A = 6378137.0
@@ -320,6 +320,7 @@ def _initialise(x, ts, kfx, kfP, kfP0, kf_last, sc, use, aux, meas, fresh, par, 
     aux[A_LAST_LAT] = np.nan
     aux[A_LAST_LON] = np.nan
     aux[A_EROLL] = 0.0
+    aux[A_ROLL_ATT] = x[17]
     aux[A_INIT] = 1.0
 
 
@@ -329,7 +330,7 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
                 f_spring, f_dv, f_df, r_q2, r_dl, r_st, r_dv, r_dt, chain_p, aero_p,
                 e_wrpm, e_wtq, e_crpm, e_ctq, e_th, e_fr, misc, refl_inertia,
                 pv_f, pv_r, prof_f, prof_r, kf_p, sc_gains, use_p, tc_roll, tc_tgt, q2_tab_mm, q2_tab_rad,
-                lin, cfg, u_h, tyre, res, drv, u_in, diag):
+                st_tab_mm, st_tab_rad, lin, cfg, u_h, tyre, res, drv, u_in, diag):
     """One 800 Hz tick of the observer (module docstring). All arrays in place; ``out`` (N_OUT) receives
     the estimates. lin, cfg, u_h, tyre, res, drv, u_in, diag are scratch arrays."""
     dt = par[P_DT]
@@ -487,6 +488,14 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     else:
         nu2 = 0.0 if not nu2 == nu2 else nu2
     _put_innov(out, _IN_SA, nu2, par[P_SSA], use2)
+    # steer q11 from the steering-damper potentiometer (6.6.9, logged by the thesis's bike but not in
+    # its C): the same second-order correction of (q11, u11). The model alone cannot follow a rider's
+    # steering torque (the gyro-error torque only reacts to what the rates already show), and its
+    # steer sets the front slip angle: 0.3 deg of steer error is the whole front slip angle.
+    nus = _interp(meas[M_STEER], st_tab_mm, st_tab_rad) - x[21]
+    if nus == nus and fresh[M_STEER] and par[P_LSQ] > 0.0:
+        x[21] += par[P_LSQ] * nus
+        x[20] += par[P_LSU] * nus
 
     # 2c. rate gyros (rows w1-w3) and the roll reference (row q9) -> steering torque
     roll = x[17]
@@ -534,13 +543,19 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
         aux[A_RREF] += par[P_RRALPHA] * (rr - aux[A_RREF])
     roll_err = aux[A_RREF] - roll
     _put_innov(out, _IN_ROLL, roll_err, par[P_VROLL], rr_ok)
-    # roll error estimate: complementary filter of the integrated roll-rate error (high frequency)
-    # and the roll-reference error (low frequency), E = a (E + e_x dt) + (1 - a) (roll_ref - roll)
-    a_e = par[P_ETAU_A]
+    # roll error estimate E = phi_att - roll: phi_att is the roll of an attitude filter on the gyros,
+    # phi' = w1 - mu w3 (rows w1, w3 with the frame pitch mu of the model, the w3 part of w1 that a
+    # pitched frame A sees in a turn; checked against the plant's roll rate on simulated laps:
+    # 0.005 rad/s rms, 0.009 without the mu term, whose bias alone integrates to ~14 deg in 2 min),
+    # anchored to the roll reference with a slow time constant (attitude.roll_anchor_tau_s): the
+    # reference is right on average but off by ~10 deg in transients (roll leads the yaw rate), the
+    # integrated gyro is right in transients and drifts only with gyro bias and pitch error.
     if gy_ok:
-        aux[A_EROLL] += e_x * dt * nt
+        mu = cfg[ctab.C_MU]
+        aux[A_ROLL_ATT] += (meas[M_WX] - mu * meas[M_WZ]) * dt * nt
     if rr_ok:
-        aux[A_EROLL] = a_e * aux[A_EROLL] + (1.0 - a_e) * roll_err
+        aux[A_ROLL_ATT] += par[P_ATT_ALPHA] * nt * (aux[A_RREF] - aux[A_ROLL_ATT])
+    aux[A_EROLL] = aux[A_ROLL_ATT] - roll
     t = steering_correction_step(sc, sc_gains, e_x if gy_ok else 0.0, e_y if gy_ok else 0.0,
                                  e_z if gy_ok else 0.0, roll, aux[A_EROLL])
     if gy_ok:
@@ -724,7 +739,8 @@ N_S = _o
 (_SX, _STS, _SKFX, _SKFP, _SKFP0, _SKFL, _SKFO, _SSC, _SUSE, _SAUX) = (S_OFF[n][0] for n, _ in _S_SIZES)
 C_NAMES = ("par", "q_ref", "s_roll", "s_steer", "s_qn", "f_spring", "f_dv", "f_df", "r_q2", "r_dl", "r_st", "r_dv",
            "chain_p", "aero_p", "e_wrpm", "e_wtq", "e_crpm", "e_ctq", "e_th", "e_fr", "misc", "refl", "pv_f",
-           "pv_r", "prof_f", "prof_r", "kf_p", "sc_gains", "use_p", "tc_roll", "tc_tgt", "q2_mm", "q2_rad")
+           "pv_r", "prof_f", "prof_r", "kf_p", "sc_gains", "use_p", "tc_roll", "tc_tgt", "q2_mm", "q2_rad",
+           "steer_mm", "steer_rad")
 
 
 @njit(cache=True)
@@ -749,8 +765,8 @@ def thesis_step_packed(S, rej, meas, fresh, n_ticks, out, C, off, Mt, pairs, JT,
                 C[off[18]:off[19]], C[off[19]:off[20]], C[off[20]:off[21]], C[off[21]:off[22]],
                 C[off[22]:off[23]], C[off[23]:off[24]], C[off[24]:off[25]], C[off[25]:off[26]],
                 C[off[26]:off[27]], C[off[27]:off[28]], C[off[28]:off[29]], C[off[29]:off[30]],
-                C[off[30]:off[31]], C[off[31]:off[32]], C[off[32]:off[33]],
-                np.empty(ctab.N_LIN), np.empty(ctab.N_CFG), np.empty(11), np.zeros(10), np.zeros(8),
+                C[off[30]:off[31]], C[off[31]:off[32]], C[off[32]:off[33]], C[off[33]:off[34]],
+                C[off[34]:off[35]], np.empty(ctab.N_LIN), np.empty(ctab.N_CFG), np.empty(11), np.zeros(10), np.zeros(8),
                 np.zeros(11), np.zeros(21), np.zeros(4))
 
 
@@ -771,6 +787,19 @@ def suspension_gains(dt: float, bandwidth_hz: float, damping_ratio: float) -> tu
     leave the sprung mass bouncing on the tyres alone (lightly damped)."""
     w = 2.0 * math.pi * bandwidth_hz
     return 2.0 * damping_ratio * w * dt, w * w * dt
+
+
+def steer_stroke_table(sensors_yaml) -> tuple[np.ndarray, np.ndarray]:
+    """(stroke_mm, steer_rad) of the steering-damper potentiometer (6.6.9; configs/sensors.yaml
+    ``steering``: rod end at arm_radius r from the steering axis, damper of length d transverse straight
+    ahead): stroke = sqrt(2 r^2 (1 - cos s) + 2 r d sin s + d^2) - d, + extends steering left (ISO)."""
+    s = load_yaml(sensors_yaml).child("steering")
+    r, d = s.number("arm_radius_mm", gt=0), s.number("damper_length_mm", gt=0)
+    steer = np.linspace(-0.6, 0.6, 1201)
+    stroke = np.sqrt(2 * r * r * (1 - np.cos(steer)) + 2 * r * d * np.sin(steer) + d * d) - d
+    if np.any(np.diff(stroke) <= 0):
+        raise ValueError(f"{sensors_yaml}: steering: stroke not monotonic in the steer angle over +-0.6 rad")
+    return stroke, steer
 
 
 def combined_com(bike_root: ConfigNode) -> tuple[float, float, float, float]:
@@ -882,6 +911,10 @@ class ThesisObserver:
         s_sa = noise.sigma_swingarm_rad ** 2 + sus.number("model_sigma_swingarm_rad", gt=0) ** 2
         st = th.child("steering")
         inj = th.child("state_correction")
+        stc = th.child("steer_correction")
+        l_sq, l_su = suspension_gains(dt, stc.number("bandwidth_hz", gt=0), stc.number("damping_ratio", gt=0))
+        if not stc.boolean("enabled"):
+            l_sq = l_su = 0.0
         l_rq, l_ru = suspension_gains(dt, inj.number("roll_bandwidth_hz", ge=0), inj.number("roll_damping_ratio", gt=0))
         pos = th.child("position")
         gps = th.child("gps_correction")
@@ -893,6 +926,7 @@ class ThesisObserver:
         sensor = self.forces.rear.sensor
         q2_mm = np.linspace(0.0, 75.0, 751)
         q2_rad = np.asarray(sensor.q2_from_sensor_mm(q2_mm), float)
+        st_mm, st_rad = steer_stroke_table(config_path("sensors.yaml"))
         gb = self.forces.gearbox
         refl = np.array([0.0] + [self.forces.rear_reflected_inertia_kgm2(g, True)
                                  for g in range(1, len(gb.overall_ratios()))])
@@ -936,6 +970,8 @@ class ThesisObserver:
             "fv_min": st.array("gain_factor_range", ndim=1, shape=(2,))[0],
             "fv_max": st.array("gain_factor_range", ndim=1, shape=(2,))[1],
             "eroll_a": st.number("roll_error_tau_s", gt=0) / (st.number("roll_error_tau_s", gt=0) + dt),
+            "l_sq": l_sq, "l_su": l_su,
+            "att_alpha": dt / (th.child("attitude").number("roll_anchor_tau_s", gt=0) + dt),
         }
         for k, v in vals.items():
             p[PAR[k]] = v
@@ -950,7 +986,7 @@ class ThesisObserver:
                      chain_p=fp[8], aero_p=fp[9], e_wrpm=fp[10], e_wtq=fp[11], e_crpm=fp[12], e_ctq=fp[13],
                      e_th=fp[14], e_fr=fp[15], misc=fp[16], refl=refl, pv_f=pv_f, pv_r=pv_r, prof_f=prof_f,
                      prof_r=prof_r, kf_p=kfp.packed(), sc_gains=sc.gains, use_p=use.p, tc_roll=tc.roll_table_rad,
-                     tc_tgt=tc.slip_target_table, q2_mm=q2_mm, q2_rad=q2_rad)
+                     tc_tgt=tc.slip_target_table, q2_mm=q2_mm, q2_rad=q2_rad, steer_mm=st_mm, steer_rad=st_rad)
         segs = [np.ascontiguousarray(parts[n], float).ravel() for n in C_NAMES]
         off = np.zeros(len(segs) + 1, dtype=np.int64)
         off[1:] = np.cumsum([len(a) for a in segs])

@@ -54,6 +54,10 @@ practical:
   delay_s: 0.004                      # 3 samples at 800 Hz; the pulse-lag model of the wheel channels is good
                                       # to ~2 ms (one rear pulse period is ~18 ms at 35 m/s)
   stroke_offset_mm: 0.3               # 0.2 % of the 150 mm fork sensor; about 0.25 deg of steer
+  stroke_offset_observer_mm: 1.0      # offsets found from the observer's innovations (fork, rear stroke):
+                                      # its fork innovation on clean simulated straights carries +0.1..+0.9 mm
+                                      # of its own load-transfer error (clean seeds 202-210 fitted 0.40-0.58 mm),
+                                      # so smaller offsets are below what the model can resolve
   cda_scale: 0.05                     # 5 % of CdA
   headwind_mps: 1.0
   order_snr: 3.0                      # order line amplitude over its off-order floor

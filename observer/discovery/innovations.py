@@ -195,7 +195,7 @@ def innovation_candidates(ctx: Context, only: list[str] | None = None) -> list[C
     for ch in STROKES:
         if want("stroke_sensor_offset"):
             c = _linear(ctx, "stroke_sensor_offset", ch, _ones, lambda b, c_=ch: {"channel": c_, "mm": float(b[0])},
-                        lambda p: abs(p["mm"]) >= pr.stroke_offset_mm, "mm", where=on_straights)
+                        lambda p: abs(p["mm"]) >= pr.stroke_offset_observer_mm, "mm", where=on_straights)
             if c:
                 c = _offset_through_rerun(ctx, c, ch) or c
                 out.append(c)
@@ -261,7 +261,7 @@ def _offset_through_rerun(ctx: Context, c: Candidate, ch: str) -> Candidate | No
     pr = ctx.settings.practical
     return Candidate("stroke_sensor_offset", {"channel": ch, "mm": float(b1)},
                      c.evidence + f"; observer re-run on the corrected reading: offset {float(b1):.3g} mm zeroes "
-                     f"the mean training innovation on straights", [ch], c.score, abs(b1) >= pr.stroke_offset_mm,
+                     f"the mean training innovation on straights", [ch], c.score, abs(b1) >= pr.stroke_offset_observer_mm,
                      eb, ea, blk, group=c.group, unit="mm")
 
 

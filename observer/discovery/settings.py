@@ -65,6 +65,7 @@ class Practical:
     wheel_radius_scale: float
     delay_s: float
     stroke_offset_mm: float
+    stroke_offset_observer_mm: float
     cda_scale: float
     headwind_mps: float
     order_snr: float

@@ -189,6 +189,10 @@ thesis_observer:
     # front's wobble). Damping ratio 0.7-1.5 changes little.
     enabled: true
     bandwidth_hz: 8.0
+    # The same error as steering torque (N m/rad, before the speed scaling of thesis_observer.steering).
+    # Tried on seed 1: 1000 / 4000 / 20000 -> Fy front 16.4 / 15.9 / 15.6 % (from 16.6), Fz front 5.0-5.4 %
+    # (from 4.9): not the missing piece, off.
+    torque_gain_nm_per_rad: 0.0
     damping_ratio: 1.0
   attitude:
     # Roll of the attitude filter phi' = w1 - mu w3 (thesis_observer 2c), pulled towards the roll
@@ -198,9 +202,11 @@ thesis_observer:
     roll_anchor_tau_s: 20.0
   steering:
     # Steering torque (4.12) = steering_correction (g1 e_x - g2 e_z - g3 sin(roll) e_y + k_roll E)
-    # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E is the roll-error estimate: a
-    # complementary filter of the integrated roll-rate error (above 1/(2 pi roll_error_tau_s)) and the
-    # roll-reference error (below). The proportional gains are the scale of the simulated rider's
+    # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E = phi_att - roll is the roll-error
+    # estimate of the attitude filter (attitude, above). (Before it, E was a 1 s complementary filter
+    # of the integrated roll-rate error and the roll-reference error, whose ~10 deg transient errors
+    # it passed on: 4.5 deg roll RMSE; roll_error_tau_s is no longer used by the kernel and is kept
+    # only so that older configs load.) The proportional gains are the scale of the simulated rider's
     # roll PID (configs/rider.yaml: kp 60 N m/rad, kd 12 N m s/rad, ki 5), which the bike is known to
     # tolerate; the integral removes the steady steering torque of a turn from E.
     roll_error_tau_s: 1.0

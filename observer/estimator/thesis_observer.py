@@ -128,7 +128,7 @@ PAR_NAMES: tuple[str, ...] = (
     "abs_min", "ktc", "var_fork", "var_sa", "var_gyro", "var_roll", "s_fork", "s_sa", "lat0", "lon0", "alt0",
     "max_ticks", "camber_every", "q1_min", "q1_max", "q2_min", "q2_max", "rollref_vmin", "eroll_a", "k_spin", "v_ref", "fv_min", "fv_max", "l_w",
     "l_psi", "l_rq", "l_ru", "sur_geom", "roll_max",
-    "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency", "att_alpha", "l_sq", "l_su",
+    "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency", "att_alpha", "l_sq", "l_su", "k_steer_t",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -138,7 +138,7 @@ N_PAR = len(PAR_NAMES)
  P_ABSSR, P_KABS, P_ABSMIN, P_KTC, P_VFORK, P_VSA, P_VGYRO, P_VROLL, P_SFORK, P_SSA, P_LAT0, P_LON0,
  P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
  P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
- P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT, P_ATT_ALPHA, P_LSQ, P_LSU) = range(N_PAR)
+ P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT, P_ATT_ALPHA, P_LSQ, P_LSU, P_KSTT) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
@@ -566,6 +566,9 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     aux[A_INTY] = min(max(aux[A_INTY], -lim), lim)
     aux[A_INTR] = min(max(aux[A_INTR], -lim), lim)
     t += aux[A_INTY] + aux[A_INTR]
+    # steer-angle error (row q11) as steering torque too: the torque the model's steer equation lacks
+    if nus == nus and fresh[M_STEER]:
+        t += par[P_KSTT] * nus
     # gains scheduled on speed: the steer-torque-to-roll response stiffens with speed (gyroscopic)
     f_v = v / par[P_VREF]
     f_v = min(max(f_v, par[P_FVMIN]), par[P_FVMAX])
@@ -970,7 +973,7 @@ class ThesisObserver:
             "fv_min": st.array("gain_factor_range", ndim=1, shape=(2,))[0],
             "fv_max": st.array("gain_factor_range", ndim=1, shape=(2,))[1],
             "eroll_a": st.number("roll_error_tau_s", gt=0) / (st.number("roll_error_tau_s", gt=0) + dt),
-            "l_sq": l_sq, "l_su": l_su,
+            "l_sq": l_sq, "l_su": l_su, "k_steer_t": stc.number("torque_gain_nm_per_rad", ge=0),
             "att_alpha": dt / (th.child("attitude").number("roll_anchor_tau_s", gt=0) + dt),
         }
         for k, v in vals.items():

@@ -224,52 +224,6 @@ class WheelRadiusError(Cause):
     gain_metric = ("RMSE of that wheel's road speed against the other wheel's on held-out steady straights "
                    "(m/s)")
 
-    @staticmethod
-    def _moderate(lc) -> np.ndarray:
-        """Straights, brakes off, -1.5 < ax < 4 m/s^2 (the samples of the drive-slip regression)."""
-        lg, s = lc.log, None
-        ax = lowpass(lg["ax_mps2"], 2.0, lg.fs_hz)
-        m = lc.straight & (ax > -1.5) & (ax < 4.0)
-        for b in ("brake_front_bar", "brake_rear_bar"):
-            if b in lg.columns:
-                m &= lg[b] < 1.0
-        return m
-
-    def _intercepts(self, ctx: Context) -> tuple[float, float, dict]:
-        """Lap riding: on straights with the brakes off and moderate acceleration (-1.5..4 m/s^2),
-        log(v_r / v_f) = -log(s_r) + log(s_f) + c ax (drive slip, and the GPS latency for the GPS ratios,
-        are linear in ax to first order): the intercept at ax = 0 is the radius ratio. The same for
-        log(gps / v_wheel) per wheel says which wheel is off."""
-        s = ctx.settings
-        ys, gs, axs, bls = [], {"front": [], "rear": []}, [], []
-        for lc in ctx.logs:
-            lg = lc.log
-            if not lg.has("wheel_front_radps", "wheel_rear_radps", "ax_mps2"):
-                continue
-            fs = lg.fs_hz
-            ax = lowpass(lg["ax_mps2"], 2.0, fs)
-            m = lc.straight & lc.train & (ax > -1.5) & (ax < 4.0)
-            for b in ("brake_front_bar", "brake_rear_bar"):
-                if b in lg.columns:
-                    m &= lg[b] < s.segments.brake_off_bar
-            vf, vr = wheel_speed_mps(lg, s, "front"), wheel_speed_mps(lg, s, "rear")
-            m &= (vf > 5) & (vr > 5)
-            thin = max(1, int(round(fs / 20.0)))
-            idx = np.flatnonzero(m)[::thin]
-            ys.append(np.log(vr[idx] / vf[idx]))
-            axs.append(ax[idx])
-            bls.append(1000 * lc.index + np.floor(lg.t_s[idx]))
-            for w, v in (("front", vf), ("rear", vr)):
-                if "gps_speed_mps" in lg.columns:
-                    gs[w].append(np.log(np.maximum(lg["gps_speed_mps"][idx], 1e-3) / v[idx]))
-        if not ys or sum(len(y) for y in ys) < 20:
-            return float("nan"), 0.0, {"front": float("nan"), "rear": float("nan")}
-        ax, bl = np.concatenate(axs), np.concatenate(bls)
-        rho, z = _intercept_at_zero(np.concatenate(ys), ax, bl)
-        g = {w: (float(np.exp(_intercept_at_zero(np.concatenate(v), ax, bl)[0])) if v else float("nan"))
-             for w, v in gs.items()}
-        return rho, z, g
-
     def candidates(self, ctx: Context) -> list[Candidate]:
         s = ctx.settings
         ratios, gps = [], {"front": [], "rear": []}
@@ -294,10 +248,10 @@ class WheelRadiusError(Cause):
             g = {w: float(np.median(np.concatenate(v))) if v and len(np.concatenate(v)) else float("nan")
                  for w, v in gps.items()}
         else:
-            # lap riding has no steady straights (full throttle or braking): drive-slip regression instead
-            rho, z, g = self._intercepts(ctx)
-            steadies = {i: (self._moderate(lc), v[1], v[2]) for i, v in steadies.items()
-                        for lc in ctx.logs if lc.index == i}
+            # lap riding with no steady straights (full throttle or braking on every straight): the radius
+            # is not separable from drive slip here. (A regression of the ratio on ax to its intercept was
+            # tried: rear 0.978 for a planted 0.99 and a false rear 0.986 on a fork-offset log, seed 5.)
+            return []
         if not np.isfinite(z) or z < 3.0:
             return []
         # rear radius scale s_r: v_r = v / s_r -> v_r/v_f = 1/s_r ; front: v_r/v_f = s_f
@@ -323,24 +277,6 @@ class WheelRadiusError(Cause):
                           f"rear/front road-speed ratio {np.exp(rho):.4f} on steady straights (z = {z:.1f}); {how}",
                           [f"wheel_{wheel}_radps"], z, abs(scale - 1) >= s.practical.wheel_radius_scale,
                           eb, ea, blk, unit="m/s", y_meas=_finite_like(ys, parts))]
-
-
-def _intercept_at_zero(y: np.ndarray, ax: np.ndarray, blocks: np.ndarray) -> tuple[float, float]:
-    """LS fit y = a + b ax; (a, z of a) with the standard error from the scatter of per-block residual
-    means (blocks ~1 s: samples within a block are not independent)."""
-    if len(y) < 20:
-        return float("nan"), 0.0
-    X = np.column_stack([np.ones_like(ax), ax])
-    beta, *_ = np.linalg.lstsq(X, y, rcond=None)
-    res = y - X @ beta
-    ub = np.unique(blocks)
-    if len(ub) < 4:
-        return float(beta[0]), 0.0
-    means = np.array([res[blocks == b].mean() for b in ub])
-    n_eff = len(ub)
-    sxx = np.sum((ax - ax.mean()) ** 2) / len(ax)
-    se = float(np.std(means, ddof=1) * np.sqrt((1.0 + ax.mean() ** 2 / max(sxx, 1e-12)) / n_eff))
-    return float(beta[0]), (abs(float(beta[0])) / se if se > 0 else float("inf"))
 
 
 def _per_lap_ratio(num: np.ndarray, den: np.ndarray, mask: np.ndarray, lap_id: np.ndarray,

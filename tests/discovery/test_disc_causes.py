@@ -150,7 +150,8 @@ def test_observer_hook_offset_bias_and_delay(provider_reset):
     assert not any(c == "gyro_bias" for c, _ in by)
 
 
-def test_observer_unavailable_is_noted():
+def test_observer_unavailable_is_noted(monkeypatch):
+    monkeypatch.setattr(innov, "PROVIDER_MODULE", "observer.no_such_observer_module")
     log, _ = make_lap_log(3.2, seed=32)
     d = diagnose_logs([log]).as_dict()
     assert any("observer innovations unavailable" in n for n in d["notes"])
@@ -212,7 +213,12 @@ def _toy_observer_with_tyre_error(true_scale=1.2):
 def test_observer_hook_refits_tyre_grip_by_golden_section(provider_reset):
     log, _ = make_lap_log(4.2, seed=33)
     innov.register_provider(_toy_observer_with_tyre_error(1.2))
-    d = diagnose_logs([log], causes=["tyre_lateral_grip"]).as_dict()
+    # tyre_lateral_grip is off in the default observer_refits (not identifiable with the present observer);
+    # the refit machinery itself is tested here on a toy observer whose only error is the grip
+    import dataclasses
+    from observer.discovery.settings import load_settings
+    st = dataclasses.replace(load_settings(), observer_refits=("tyre_lateral_grip",))
+    d = diagnose_logs([log], st, causes=["tyre_lateral_grip"]).as_dict()
     f = top(d)
     assert f["cause"] == "tyre_lateral_grip" and f["parameters"]["wheel"] == "front"
     assert f["parameters"]["scale"] == pytest.approx(1.2, rel=0.05)

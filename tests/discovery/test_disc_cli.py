@@ -30,7 +30,7 @@ def test_list_causes_names_every_effect(capsys):
 def test_diagnose_writes_json_and_report(biased_csv, tmp_path, capsys):
     out_json = tmp_path / "out.json"
     rep = tmp_path / "report"
-    assert main(["diagnose", str(biased_csv), "--json", str(out_json), "--report", str(rep)]) == 0
+    assert main(["diagnose", str(biased_csv), "--json", str(out_json), "--report", str(rep), "--no-observer"]) == 0
     d = json.loads(out_json.read_text())
     assert d["verdict"] == "effects_found"
     f = d["findings"][0]

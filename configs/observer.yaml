@@ -157,9 +157,10 @@ thesis_observer:
     # make the model's suspension rigid and its sprung mass bounce on the tyres (found on simulated
     # launches: rear tyre lifting at 5 Hz with 0.4/tick gains). So it removes slow errors (sag, preload,
     # damper curves) and the model's own suspension carries the dynamics. Estimates.
-    # 0.5 Hz before the steer row (q11) existed; with it 2 Hz (tuned on seeds 1-2: Fz front 8.8 -> 7.8 %,
-    # rear 7.5 -> 5.8 %) without the rear lift-off seen on launches.
-    bandwidth_hz: 2.0
+    # 0.5 Hz before the steer row (q11) existed; with it and the steer at 8 Hz, on seeds 1-3 (3 laps):
+    # 2 Hz Fz front 4.6-4.9 %, rear 5.1-5.9 %; 3 Hz 4.0-4.3 %, 4.8-5.7 % (1.5 Hz: 5.4 %, 6.1 % on seed 1).
+    # No rear lift-off on the simulated laps (observer_resets 0).
+    bandwidth_hz: 3.0
     damping_ratio: 1.0
     # Innovation variance of the rows: sensor sigma (measurement, above) plus the model's own stroke
     # error at this bandwidth (estimates, to be checked by the NIS: 3 mm fork, 0.005 rad swing-arm).

@@ -76,10 +76,12 @@ def test_estimates_follow_the_prescribed_motion(core, syn):
     # stroke, which is not the steer of its prescribed motion)
     assert yaw_rate_rmse < 0.2, yaw_rate_rmse
     assert roll_rmse < 6.0, roll_rmse
-    # the tyre loads carry the whole weight on average (level road, no lift at these speeds to 5 %)
+    # the tyre loads carry the whole weight on average (level road, no lift at these speeds): to 6 %
+    # here, because the 3 Hz stroke correction makes the model follow the log's formula fork and rear
+    # strokes, which are not a vehicle's (on simulated laps the mean total load is within 0.5 % of truth)
     fz = est["fz_front_n"][ok] + est["fz_rear_n"][ok]
     m = core.forces.total_mass_kg
-    assert abs(np.mean(fz) / (m * G) - 1.0) < 0.05
+    assert abs(np.mean(fz) / (m * G) - 1.0) < 0.06
     # turning right (psi' < 0) needs lateral force to the right (ISO y left: Fy < 0), and vice versa
     right = psi_dot[ok] < -0.3
     left = psi_dot[ok] > 0.3
@@ -156,7 +158,7 @@ def test_fork_sensor_offset_shows_in_the_fork_innovation(core, syn):
     base = core.run_log(syn)
     off = core.run_log(_modified(syn, fork_mm=lambda t, x: x + 5.0))
     ok = base["t_s"] > base["t_s"][0] + 6.0
-    # 5 mm more compression read -> q1 reads 5 mm lower. The soft correction (2 Hz, against the
+    # 5 mm more compression read -> q1 reads 5 mm lower. The soft correction (3 Hz, against the
     # model's own fork spring) moves the model part of the way; the innovation carries about half
     # the offset (which is what discovery fits as a stroke-sensor offset)
     d_nu = np.mean(off["innov_fork"][ok] - base["innov_fork"][ok])

@@ -255,9 +255,10 @@ def test_acceptance_on_simulated_laps(tmp_path, seed):
     first, last = laps[min(laps)], laps[max(laps)]
     assert last["roll_rad_rmse"] < first["roll_rad_rmse"] + math.radians(0.3)
     assert last["speed_mps_rmse"] < first["speed_mps_rmse"] + 0.1
-    # measured on seeds 1-3 (attitude filter + steer row q11): Fz front 4.6-4.9 %, rear 5.1-5.9 %,
-    # Fy front 16.5-16.6 %: the model's front lateral force lags the rider's +-50 N m steering (the
-    # direct yaw-rate/roll corrections move the model without the tyre force that turns the real bike)
+    # measured on seeds 1-3 (attitude filter, steer row q11, strokes at 3 Hz): Fz front 4.0-4.3 %,
+    # rear 4.8-5.7 %, Fy front 15.8-16.0 %: the front Fy error is the front slip-angle error
+    # (0.002 rad rms, i.e. the model's steer error left by the 8 Hz steer correction; a tighter one
+    # drives the model's wobble)
     if not (m["fz_front_rel"] <= 0.05 and m["fz_rear_rel"] <= 0.05 and m["fy_front_rel"] <= 0.10):
         pytest.xfail(f"issue 7 force targets not met: Fz front {m['fz_front_rel']:.3f}, rear "
                      f"{m['fz_rear_rel']:.3f}, Fy front {m['fy_front_rel']:.3f} (targets 0.05, 0.05, 0.10)")

@@ -70,9 +70,9 @@ def result(diag: dict, name: str) -> dict:
     return d
 
 
-def check_finding(f: dict, name: str) -> None:
+def check_finding(f: dict, name: str, planted: float | None = None) -> None:
     _, key, ident, kind = CASES[name]
-    planted = PLANTED[name]
+    planted = PLANTED[name] if planted is None else planted
     assert f["cause"] == name, f
     for k, v in ident.items():
         assert f["parameters"][k] == v, f
@@ -126,6 +126,7 @@ def test_clean_simulated_logs_are_clean_on_19_of_20_seeds(sim_diag):
 
 
 # ----------------------------------------------------------------------------- default suite (short logs)
+SHORT_PLANTED = {"stroke_sensor_offset": 3.0, "wheel_radius_error": 0.98}
 SHORT = {
     "stroke_sensor_offset": SimSpec("short_fork", "straight", 0, 7, ("stroke_sensor_offset:channel=fork_mm,mm=3",)),
     "wheel_radius_error": SimSpec("short_radius", "straight", 0, 8, ("wheel_radius_error:wheel=rear,scale=0.98",)),
@@ -142,4 +143,4 @@ def test_short_simulated_effect(name, short_diag):
     """A sensor effect (fork stroke offset) and a plant effect (rear rolling radius) on a 10 s straight."""
     d = result(short_diag, SHORT[name].name)
     assert d["verdict"] == "effects_found", d["rejected"]
-    check_finding(d["findings"][0], name)
+    check_finding(d["findings"][0], name, SHORT_PLANTED[name])

@@ -16,3 +16,8 @@ roll:
 speed:
   speed_kp_nm_per_mps: 250.0     # [T] 7.4: "the gains are low" (values [E], as configs/rider.yaml)
   speed_ki_nm_per_m: 40.0
+stiff_roll:                      # overrides of 'roll' for observer/analysis/tyre_moments.py only, used where the
+                                 # drivers above lose the bike: with the thesis's tyre moments (Fy at the trail
+  roll_kp_nm_per_rad: 2400.0     # point, 5.2.10) the 0 -> 50 deg step at 20 m/s needs ~-95 N m settled; with
+  roll_ki_nm_per_rad_s: 2400.0   # 1200/1200/100 and 120 N m the torque saturates in the overshoot (60 deg) and
+  steer_torque_limit_nm: 400.0   # the front tyre lets go at 1.8 s [E]; these follow the set-point (54 deg max)

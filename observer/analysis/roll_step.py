@@ -145,6 +145,9 @@ def register(sub) -> None:
     p.add_argument("--bike", default=None, help="bike YAML (default configs/bikes/cbr600rr.yaml)")
     p.add_argument("--duration", type=float, default=10.0, help="s (the thesis read the radius after 10 s)")
     p.add_argument("--rate-hz", type=float, default=800.0, help="reference path RK4 rate")
+    p.add_argument("--tyre-moment", choices=("mf62", "thesis_trail_point"), default="mf62",
+                   help="MF 6.2's Mz (default, the truth plant's) or the thesis's total Fy at the "
+                        "pneumatic-trail point (5.2.10); --vehicle-check needs mf62 (the kernel's)")
     p.add_argument("--vehicle-check", action="store_true",
                    help="also ride the step on the numba vehicle (observer.vehicle, 1600 Hz) and report it")
     p.add_argument("--json", metavar="OUT.json")
@@ -153,8 +156,11 @@ def register(sub) -> None:
 
 
 def _cmd(args) -> int:
-    bike, tr = run(Bike.load(args.bike), args.duration, args.rate_hz)
-    res = {"bike": bike.path, "speed_mps": SPEED_MPS, "duration_s": args.duration, "step": metrics(tr),
+    if args.vehicle_check and args.tyre_moment != "mf62":
+        raise SystemExit("--vehicle-check: the numba vehicle applies MF 6.2's moments only (--tyre-moment mf62)")
+    bike, tr = run(Bike.load(args.bike, args.tyre_moment), args.duration, args.rate_hz)
+    res = {"bike": bike.path, "tyre_moment": args.tyre_moment, "speed_mps": SPEED_MPS,
+           "duration_s": args.duration, "step": metrics(tr),
            "turning_radius": turning_radius(bike.model, tr["final_state"]), "thesis": THESIS}
     extra = None
     if args.vehicle_check:

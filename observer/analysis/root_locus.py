@@ -30,15 +30,15 @@ NAMES = ("wheel_hop", "wobble", "suspension", "weave", "capsize")
 ANATOMY_SPEEDS = (3.0, 30.0)     # wobble_anatomy: spring-set (low speed) and race speed
 
 
-def sweep(bike_path: str, speeds, roll_deg: float = 0.0) -> list[dict]:
+def sweep(bike_path: str, speeds, roll_deg: float = 0.0, tyre_moment: str = "mf62") -> list[dict]:
     from observer.cli.analyze_modes import analyse
-    return analyse(bike_path, list(speeds), roll_deg)["modes"]
+    return analyse(bike_path, list(speeds), roll_deg, tyre_moment=tyre_moment)["modes"]
 
 
-def roll_sweep(bike_path: str, speed: float, rolls) -> list[dict]:
+def roll_sweep(bike_path: str, speed: float, rolls, tyre_moment: str = "mf62") -> list[dict]:
     out = []
     for r in rolls:
-        out += sweep(bike_path, [speed], r)
+        out += sweep(bike_path, [speed], r, tyre_moment)
     return out
 
 
@@ -80,7 +80,8 @@ def compare(upright: list[dict], rolled: list[dict]) -> dict:
     return out
 
 
-def wobble_anatomy(bike_path: str, speed_mps: float = 3.0, cy_scale: float = 0.5) -> dict:
+def wobble_anatomy(bike_path: str, speed_mps: float = 3.0, cy_scale: float = 0.5,
+                   tyre_moment: str = "mf62") -> dict:
     """What sets the wobble frequency of the linearised model (upright, at ``speed_mps``).
 
     At low speed (|Vx| / sigma_y well below the wobble's omega) the relaxation state is a lateral spring:
@@ -96,6 +97,8 @@ def wobble_anatomy(bike_path: str, speed_mps: float = 3.0, cy_scale: float = 0.5
       above the frame-held value (two masses on one spring: f^2 ~ C_y t_n^2 (1 / I_s + 1 / (m_front t_n^2))).
 
     ``cy_exponent``: d ln f / d ln C_y from the full model with C_y x ``cy_scale`` (0.5: a spring-set mode).
+    ``tyre_moment``: observer.model.tyre_law (upright both apply -t Fy at the trail; they differ in the
+    camber derivative, -t dFy/dgamma in the thesis's form, 0 in MF's).
     """
     from scipy import linalg
 
@@ -106,7 +109,7 @@ def wobble_anatomy(bike_path: str, speed_mps: float = 3.0, cy_scale: float = 0.5
     from observer.tyre.mf62_scalar import I_LATERAL_STIFFNESS, tyre_scalar_mode
 
     bp = load_bike(bike_path)
-    law, _ = make_law(bp)
+    law, _ = make_law(bp, tyre_moment=tyre_moment)
     model = ReducedModel(bp, law)
     xr0, extra, _ = steady_state(model, speed_mps, 0.0)
     A = jacobian(model, xr0, extra)
@@ -175,6 +178,9 @@ def plot(upright, rolled, path) -> None:
 def register(sub) -> None:
     p = sub.add_parser("rootlocus", help="root locus upright 3-60 m/s and at 50 m/s with roll 0-50 deg (7.8)")
     p.add_argument("--bike", default=None, help="bike YAML (default configs/bikes/cbr600rr.yaml)")
+    p.add_argument("--tyre-moment", choices=("mf62", "thesis_trail_point"), default="mf62",
+                   help="MF 6.2's Mz (default, the truth plant's) or the thesis's total Fy at the "
+                        "pneumatic-trail point (5.2.10)")
     p.add_argument("--json", metavar="OUT.json")
     p.add_argument("--plot", metavar="OUT.png")
     p.set_defaults(func=_cmd)
@@ -183,12 +189,13 @@ def register(sub) -> None:
 def _cmd(args) -> int:
     from observer.config import config_path
     bike = str(args.bike or config_path("bikes", "cbr600rr.yaml"))
-    up = sweep(bike, UPRIGHT_SPEEDS)
-    ro = roll_sweep(bike, ROLL_SPEED_MPS, ROLLS_DEG)
+    up = sweep(bike, UPRIGHT_SPEEDS, tyre_moment=args.tyre_moment)
+    ro = roll_sweep(bike, ROLL_SPEED_MPS, ROLLS_DEG, args.tyre_moment)
     slim = lambda rows: [{k: m[k] for k in ("speed_mps", "roll_deg", "named", "frequency_hz", "damping_ratio",
                                             "error") if k in m} for m in rows]
-    res = {"bike": bike, "upright": slim(up), "roll_50mps": slim(ro), "comparison": compare(up, ro),
-           "wobble_anatomy": [wobble_anatomy(bike, v) for v in ANATOMY_SPEEDS]}
+    res = {"bike": bike, "tyre_moment": args.tyre_moment, "upright": slim(up), "roll_50mps": slim(ro),
+           "comparison": compare(up, ro),
+           "wobble_anatomy": [wobble_anatomy(bike, v, tyre_moment=args.tyre_moment) for v in ANATOMY_SPEEDS]}
     print(json.dumps({k: res[k] for k in ("comparison", "wobble_anatomy")}, indent=2))
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2))

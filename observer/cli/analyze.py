@@ -13,6 +13,7 @@ ANALYZE_MODULES: tuple[str, ...] = (
     "observer.analysis.root_locus",   # rootlocus (item 4f)
     "observer.analysis.coastdown_4th",  # coastdown (item 4b)
     "observer.analysis.scheduled_compare",  # rollstep-scheduled (item 4g)
+    "observer.analysis.tyre_moments",  # tyre-moments: 4c-4f with MF 6.2 Mz and the thesis's trail point
 )
 
 

@@ -15,6 +15,16 @@ Per wheel, from the model's kinematic outputs (observer/model/kane.py KIN_NAMES,
 lagged by the MF relaxation lengths (observer/tyre/relaxation.py: d(kappa')/dt = (kappa - kappa')|Vx|/sigma_x,
 likewise alpha with sigma_y), forces and moments from `tyre_scalar` (useMode 121) at the lagged slips.
 My (rolling resistance) is left out: it is inside the mechanical drag of observer/forces (4.5.5).
+
+Tyre moments (``tyre_moment``, default ``"mf62"``, what the truth plant's kernel applies):
+    mf62                 MF 6.2's Mx and Mz = -t Fy'(gamma = 0) + Mzr + s Fx (A.6, 4.E71): the pneumatic
+                         trail t times the camber-free force Fy' = Gyk Fy0(gamma = 0) only.
+    thesis_trail_point   the thesis's own model (5.2.10, Table 4.1 point U, r_SU = [-Tpf, 0, 0]): the TOTAL
+                         lateral force (slip plus camber thrust) applied at the trail point U a distance t
+                         (MF's A.7 trail) behind the contact along the wheel heading, i.e. Mz = -t Fy about
+                         the contact normal; Mx = 0 ("all results ... obtained with Mx = My = Mz = 0", Fz at
+                         the true contact, 5.2.8). A couple applied with the fork's rotation is the same
+                         generalised force as Fy at U (U moves with the front wheel's heading frame).
 Suspension, chain, crank, aero, drag torques: `BikeForces.u_in` with the engine decoupled (drive_mode 1,
 zero torque command) and zero rider steering torque, so that the steady-state solver's drive and
 steering torques are the only other inputs.
@@ -29,6 +39,9 @@ from numba import njit
 from observer.model.generated.kinematics_gen import PARAM_NAMES
 from observer.model.kane import KIN
 from observer.model.linear_tyre import V_MIN_MPS   # one speed floor for both tyre laws' slip denominators
+from observer.tyre.mf62_scalar import tyre_scalar_mode
+
+TYRE_MOMENTS = ("mf62", "thesis_trail_point")
 
 
 _P_Z0 = ((PARAM_NAMES.index("c4_f"), PARAM_NAMES.index("cc_f")), (PARAM_NAMES.index("c4_r"), PARAM_NAMES.index("cc_r")))
@@ -54,6 +67,14 @@ def rolling_slip(spin_radps, re_m, vsx_mps, avx_mps, z0_m, defl_m, gamma_rad):
     return (spin_radps * (re_m - z0_m + defl_m * math.cos(gamma_rad)) - vsx_mps) / avx_mps
 
 
+@njit(cache=True)
+def tyre_scalar_trail_point(p, fz, kappa, alpha, gamma, vx, pressure):
+    """tyre_scalar (useMode 121) with the thesis's tyre moments (5.2.10): Mz = -t Fy (total Fy at the trail
+    point U, t = MF's pneumatic trail A.7), Mx = 0. Returns (fx, fy, mx, my, mz, sigmax, sigmay, re)."""
+    r = tyre_scalar_mode(p, fz, kappa, alpha, gamma, vx, pressure, True, True)
+    return r[0], r[1], 0.0, r[3], -r[11] * r[1], r[7], r[8], r[13]
+
+
 def forces_for(params):
     """BikeForces of the bike file if it has the force-module sections, else None."""
     if "front_suspension" not in params.sections:
@@ -77,14 +98,18 @@ def _omega_A(kin):
 
 
 class MF62TyreLaw:
-    """MF 6.2 tyres with slip relaxation + force modules. States: [kappa'_f, alpha'_f, kappa'_r, alpha'_r]."""
+    """MF 6.2 tyres with slip relaxation + force modules. States: [kappa'_f, alpha'_f, kappa'_r, alpha'_r].
+    ``tyre_moment``: "mf62" (default) or "thesis_trail_point" (module docstring)."""
 
     n_states = 4
 
-    def __init__(self, params, forces=None):
+    def __init__(self, params, forces=None, tyre_moment: str = "mf62"):
         from observer.tyre.params import load_tir
         from observer.tyre.mf62_scalar import tyre_scalar
-        self._tyre = tyre_scalar
+        if tyre_moment not in TYRE_MOMENTS:
+            raise ValueError(f"tyre_moment: expected one of {', '.join(TYRE_MOMENTS)}, got {tyre_moment!r}")
+        self.tyre_moment = tyre_moment
+        self._tyre = tyre_scalar if tyre_moment == "mf62" else tyre_scalar_trail_point
         self.params = params
         for t, side in ((params.front, "front"), (params.rear, "rear")):
             if t.tir is None:

@@ -61,8 +61,26 @@ def test_cbr_torque_changes_sign_at_moderate_roll(bike):
                    "trail and with half the tread width -3.6 N m; with the trail moment reversed (Fy ahead of the "
                    "contact, unphysical) the thesis's curve appears: +8.9 N m at 5 m/s, zero near 9 m/s, -4.8 at 20")
 def test_fig_7_10_torque_changes_sign(bike):
+    """Formulation: tyre_moment='mf62' (MF 6.2's Mz = -t Fy'(gamma = 0), the truth plant's). The thesis's own
+    formulation (5.2.10: total Fy at the trail point) was measured too and is further from Fig. 7.10
+    (test_fig_7_10_thesis_formulation), so this test stays on the plant's model."""
     speeds = [5.0, 10.0, 20.0, 40.0, 60.0]
     tq = [t.steer_torque_nm for t in SteadyTurnSolver(bike.model).sweep(speeds, math.radians(45.0))]
+    assert tq[0] > 0 and tq[-1] < 0 and crossing_speed(speeds, tq) is not None
+
+
+@pytest.mark.xfail(strict=True, reason="known difference, the thesis's own formulation (5.2.10, Table 4.1 point U: "
+                   "total Fy at the pneumatic-trail point, tyre_moment='thesis_trail_point'): with MF's trail (83 mm "
+                   "front at 45 deg) the camber thrust's trail moment steers the front out of the turn (+64 N m about "
+                   "the steering axis at 20 m/s, against MF's +9), so the torque is into the turn everywhere: -101 N m "
+                   "at 5 m/s, -84.5 at 20, -45 at 60; no crossing at 5 or 20 deg either (MF: 9.2 and 6.8 m/s). The "
+                   "thesis's curve needs a front trail moment near zero or reversed, not the described one")
+def test_fig_7_10_thesis_formulation():
+    """Fig. 7.10 on the thesis's own tyre-moment formulation (the model the thesis says it ran)."""
+    from observer.analysis.ride import Bike
+    speeds = [5.0, 10.0, 20.0, 40.0, 60.0]
+    b = Bike.load(None, "thesis_trail_point")
+    tq = [t.steer_torque_nm for t in SteadyTurnSolver(b.model).sweep(speeds, math.radians(45.0))]
     assert tq[0] > 0 and tq[-1] < 0 and crossing_speed(speeds, tq) is not None
 
 

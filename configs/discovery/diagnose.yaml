@@ -98,7 +98,10 @@ longitudinal:
   min_speed_mps: 10.0                 # pulse-timed wheel speed is coarse below this
   max_lateral_accel_mps2: 3.5         # |v x GPS course rate|: ~20 deg of roll; beyond it the camber radius and
                                       # cornering drag change the balance
-  include_braking: 1.0                # steady braking counts (it separates a mass from a drag: a < 0)
+  include_braking: 0.0                # 0: brake-off samples only. Braking would separate a mass from a drag
+                                      # (a < 0), but the front tyre's slip and a brake-gain error then read as
+                                      # mass (brake_gain 0.9 log: +9.4 kg with the truth speed); drive at 1st-3rd
+                                      # gear speeds separates them once the balance is unbiased (v^2 vs a)
   brake_rate_bar_per_s: 40.0          # pressure changing faster than this (2 Hz low-passed) is a transient ...
   brake_margin_s: 0.5                 # ... excluded with this margin (the 1 Hz residual filter smears ~0.5 s)
   brake_on_bar: 1.0                   # (include_braking 0: brake-off samples only)
@@ -125,3 +128,9 @@ longitudinal:
   practical_mass_kg: 5.0
   practical_grade_scale: 0.25         # of the track file's elevation profile heights
   max_cross_track_m: 25.0             # GPS fixes within this of a track file's centreline: the log's track
+  # road speed (longitudinal.road_speed): front wheel on its leaned profile radius, GPS Doppler below gps_fuse_hz
+  # (clean simulated laps: dv/dt error on the balance samples 0.15 -> 0.10 m/s^2 rms, mean -0.08 -> 0.00)
+  lean_radius: 1.0
+  gps_fuse_hz: 1.0                    # = the residual bandwidth: the GPS carries the balance's band
+  gps_lowpass_hz: 2.0                 # 10 Hz fixes, 0.08 m/s Doppler noise (configs/sensors.yaml)
+  roll_lowpass_hz: 1.5

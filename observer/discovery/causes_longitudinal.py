@@ -24,6 +24,7 @@ reports otherwise (``explains``).
 """
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -37,10 +38,15 @@ GROUP = "longitudinal"
 
 
 def _rows(ctx: Context, cfg: LongitudinalSettings):
+    """(log context, balance) per log with training samples; a road grade that passes its own gate
+    (grade_deceleration) is taken out of the residual first."""
     out = []
     for lc in ctx.logs:
         b = balance(lc, ctx.settings, cfg)
         if b is not None and (b.ok & b.train).sum() > 0:
+            gd = grade_deceleration(ctx, cfg, lc)
+            if gd is not None:
+                b = replace(b, r=b.r - gd)
             out.append((lc, b))
     return out
 
@@ -296,44 +302,10 @@ class RoadGradeBalance(Cause):
 
     def candidates(self, ctx: Context) -> list[Candidate]:
         cfg = LongitudinalSettings.from_settings(ctx.settings)
-        g = ctx.settings.nominal.gravity_mps2
-        rows = []
-        for lc in ctx.logs:
-            b = balance(lc, ctx.settings, cfg)
-            td = track_distance(lc, cfg, ctx.settings.nominal.gps_latency_s)
-            if b is None or td is None or not lc.log.has("ax_mps2"):
-                continue
-            lg, fs = lc.log, lc.fs_hz
-            v = pulse_compensated_speed(lg, ctx.settings, "front")
-            v_ax = np.concatenate([[0.0], np.cumsum(0.5 * (lg["ax_mps2"][1:] + lg["ax_mps2"][:-1]) * np.diff(lg.t_s))])
-            y = derivative(lowpass(v_ax - v, cfg.residual_lowpass_hz, fs), fs, 0.5)
-            nuis = [np.ones(lg.n)]
-            for ch in ("fork_mm", "rear_stroke_mm"):
-                if ch in lg.columns:
-                    x = lowpass(lg[ch], cfg.residual_lowpass_hz, fs)
-                    nuis.append(x - np.mean(x[b.ok]))
-            rows.append((lc, b, td, y, np.column_stack(nuis)))
-        if not rows:
+        fit = grade_fit(ctx, cfg)
+        if fit is None or fit["score"] < cfg.min_glr:
             return []
-        profiles = sorted(set.intersection(*[set(td[0].elevation_profiles) for _, _, td, _, _ in rows]))
-        fs = rows[0][0].fs_hz
-        best = None
-        for name in profiles:
-            G = [g * np.sin(np.arctan(td[0].with_elevation(name, 1.0).grade(td[1]))) for _, _, td, _, _ in rows]
-            tr = [b.ok & b.train for _, b, _, _, _ in rows]
-            N = np.vstack([n[m] for (_, _, _, _, n), m in zip(rows, tr)])
-            X = np.column_stack([np.concatenate([gg[m] for gg, m in zip(G, tr)]), N])
-            y = np.concatenate([yy[m] for (_, _, _, yy, _), m in zip(rows, tr)])
-            c0 = np.linalg.lstsq(N, y, rcond=None)[0]
-            c1 = np.linalg.lstsq(X, y, rcond=None)[0]
-            rss0 = float(np.sum((y - N @ c0) ** 2))
-            rss1 = float(np.sum((y - X @ c1) ** 2))
-            score = _glr(rss0, rss1, len(y), fs)
-            if best is None or score > best[0]:
-                best = (score, name, c0, c1, G)
-        if best is None or best[0] < cfg.min_glr:
-            return []
-        score, name, c0, c1, G = best
+        score, name, c0, c1, G, rows = fit["score"], fit["profile"], fit["c0"], fit["c1"], fit["G"], fit["rows"]
         scale = float(c1[0])
         parts, ys = [], []
         for (lc, b, td, y, n), gg in zip(rows, G):
@@ -347,3 +319,63 @@ class RoadGradeBalance(Cause):
         return [Candidate(self.name, {"profile": name, "scale": scale}, ev, ["ax_mps2", "wheel_front_radps"], score,
                           abs(scale) >= cfg.practical_grade_scale, eb, ea, blk, unit="m/s^2",
                           y_meas=_finite_like(ys, parts))]
+
+
+def grade_fit(ctx: Context, cfg: LongitudinalSettings) -> dict | None:
+    """The road-grade least squares of RoadGradeBalance (cached on the first log's cache): profile, scale
+    (c1[0]), the nuisance coefficients before (c0) and after (c1[1:]), GLR score, per-log g sin(grade)
+    of the profile at height scale 1 (G) and the rows; None without a track file under the GPS track."""
+    if not ctx.logs:
+        return None
+    key = ("long_grade_fit", cfg)
+    if key in ctx.logs[0].cache:
+        return ctx.logs[0].cache[key]
+    g = ctx.settings.nominal.gravity_mps2
+    rows = []
+    for lc in ctx.logs:
+        b = balance(lc, ctx.settings, cfg)
+        td = track_distance(lc, cfg, ctx.settings.nominal.gps_latency_s)
+        if b is None or td is None or not lc.log.has("ax_mps2"):
+            continue
+        lg, fs = lc.log, lc.fs_hz
+        v = b.v          # the balance's road speed (leaned radius, GPS-anchored: longitudinal.road_speed)
+        v_ax = np.concatenate([[0.0], np.cumsum(0.5 * (lg["ax_mps2"][1:] + lg["ax_mps2"][:-1]) * np.diff(lg.t_s))])
+        y = derivative(lowpass(v_ax - v, cfg.residual_lowpass_hz, fs), fs, 0.5)
+        nuis = [np.ones(lg.n)]
+        for ch in ("fork_mm", "rear_stroke_mm"):
+            if ch in lg.columns:
+                x = lowpass(lg[ch], cfg.residual_lowpass_hz, fs)
+                nuis.append(x - np.mean(x[b.ok]))
+        rows.append((lc, b, td, y, np.column_stack(nuis)))
+    best = None
+    if rows:
+        profiles = sorted(set.intersection(*[set(td[0].elevation_profiles) for _, _, td, _, _ in rows]))
+        fs = rows[0][0].fs_hz
+        for name in profiles:
+            G = [g * np.sin(np.arctan(td[0].with_elevation(name, 1.0).grade(td[1]))) for _, _, td, _, _ in rows]
+            tr = [b.ok & b.train for _, b, _, _, _ in rows]
+            N = np.vstack([n[m] for (_, _, _, _, n), m in zip(rows, tr)])
+            X = np.column_stack([np.concatenate([gg[m] for gg, m in zip(G, tr)]), N])
+            y = np.concatenate([yy[m] for (_, _, _, yy, _), m in zip(rows, tr)])
+            c0 = np.linalg.lstsq(N, y, rcond=None)[0]
+            c1 = np.linalg.lstsq(X, y, rcond=None)[0]
+            rss0 = float(np.sum((y - N @ c0) ** 2))
+            rss1 = float(np.sum((y - X @ c1) ** 2))
+            score = _glr(rss0, rss1, len(y), fs)
+            if best is None or score > best["score"]:
+                best = {"score": score, "profile": name, "c0": c0, "c1": c1, "G": G, "rows": rows}
+    ctx.logs[0].cache[key] = best
+    return best
+
+
+def grade_deceleration(ctx: Context, cfg: LongitudinalSettings, lc) -> np.ndarray | None:
+    """-s g sin(grade) along the log (m/s^2, the balance residual a road grade leaves) when the road-grade
+    fit passes its gate and practical size, else None: the balance causes take it out of their residual
+    (the grade is identified from a_x - dv/dt, a signal the drag, wind and mass do not enter)."""
+    fit = grade_fit(ctx, cfg)
+    if fit is None or fit["score"] < cfg.min_glr or abs(fit["c1"][0]) < cfg.practical_grade_scale:
+        return None
+    for (lc2, *_), gg in zip(fit["rows"], fit["G"]):
+        if lc2 is lc:
+            return -float(fit["c1"][0]) * lowpass(gg, cfg.residual_lowpass_hz, lc.fs_hz)
+    return None

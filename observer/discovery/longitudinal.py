@@ -68,7 +68,7 @@ class LongitudinalSettings:
     max_lateral_accel_mps2: float = 3.5
     brake_on_bar: float = 1.0
     brake_margin_s: float = 0.5
-    include_braking: float = 1.0           # 1: steady braking samples count too (pressure not changing fast)
+    include_braking: float = 0.0           # 1: steady braking samples count too (pressure not changing fast)
     brake_rate_bar_per_s: float = 40.0      # of the 2 Hz low-passed pressures
     throttle_rate_per_s: float = 1.0        # of the 2 Hz low-passed throttle (0..1 per s)
     throttle_margin_s: float = 0.3
@@ -88,6 +88,10 @@ class LongitudinalSettings:
     practical_mass_kg: float = 5.0
     practical_grade_scale: float = 0.25
     max_cross_track_m: float = 25.0
+    lean_radius: float = 1.0               # 1: the front wheel rolls on its leaned profile radius (road_speed)
+    gps_fuse_hz: float = 1.0               # GPS Doppler speed below this, the wheel above (0: wheel only)
+    gps_lowpass_hz: float = 2.0            # of the 10 Hz latency-compensated Doppler speed first
+    roll_lowpass_hz: float = 1.5           # of the IMU channels of the log-only roll reference
 
     @classmethod
     def from_settings(cls, settings: Settings) -> "LongitudinalSettings":
@@ -127,17 +131,47 @@ class LongitudinalModel:
     coast_pqr: tuple[float, float, float]
     wheel_inertia_drag: bool
     engine: object                     # observer.forces.engine.EngineParams
+    unloaded_radius_m: tuple[float, float]      # (front, rear) UNLOADED_RADIUS of the bike's .tir files
+    vertical_stiffness_npm: tuple[float, float]  # (front, rear) VERTICAL_STIFFNESS
+    com_height_m: float                # combined CoM above the wheelbase line (thesis_observer.combined_com)
+    com_fraction: float                # combined CoM along the wheelbase from the rear contact (static front share)
+    wheelbase_m: float
+    profile_front: np.ndarray          # observer.tyre.profile TyreProfile.to_vector() of the front tyre
 
     @classmethod
     def from_bike(cls, path: str | Path) -> "LongitudinalModel":
+        from observer.estimator.thesis_observer import combined_com
         from observer.forces.assemble import BikeForces
+        from observer.model.params import load_bike
+        from observer.tyre.params import load_tir
+        from observer.tyre.profile import TyreProfile
         b = BikeForces.from_file(path)
         a = b.aero
+        root = load_yaml(path)
+        com_x, com_z, _, _ = combined_com(root)
+        wheelbase = float(root.child("geometry").array("front_axle", ndim=1)[0])
+        bk = load_bike(path)
+        tf, tr = load_tir(bk.front.tir), load_tir(bk.rear.tir)
         return cls(b.total_mass_kg, b.gravity_mps2, b.rolling_radius_front_m, b.rolling_radius_rear_m,
                    a.spin_inertia_front_kgm2, a.spin_inertia_rear_kgm2, b.crank.reflected_inertia_kgm2(1.0),
                    b.gearbox.overall_ratios(), b.gearbox.efficiency, b.brakes.front_nm_per_bar,
                    b.brakes.rear_nm_per_bar, a.rho_kgpm3, a.cda_m2, a.mech_drag_lin_nspm, a.mech_drag_const_n,
-                   (a.coast_p_per_m, a.coast_q_per_s, a.coast_r_mps2), a.wheel_inertia_drag, b.engine)
+                   (a.coast_p_per_m, a.coast_q_per_s, a.coast_r_mps2), a.wheel_inertia_drag, b.engine,
+                   (float(tf.get("UNLOADED_RADIUS")), float(tr.get("UNLOADED_RADIUS"))),
+                   (float(tf.get("VERTICAL_STIFFNESS")), float(tr.get("VERTICAL_STIFFNESS"))),
+                   float(com_z), float(com_x / wheelbase), wheelbase, TyreProfile.from_tir(bk.front.tir).to_vector())
+
+    def torque_arms_m(self, a_mps2: np.ndarray, f_aero_n: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(front, rear) lever arm of Fx in each wheel's torque balance, m: the loaded radius R0 - Fz / C_z
+        (upright, 5.5), with Fz from the static share and the pitch balance of the longitudinal forces
+        (m a + F_aero) h / L. Against the effective rolling radius R_e the rear arm is ~2.4 % shorter under
+        drive (Fz_r ~ 2100 N), so the same engine torque pushes 2.4 % harder (clean simulated laps: without
+        it the balance reads -5.6 kg and a ~+0.1 m/s^2 residual under drive)."""
+        m, g = self.mass_kg, self.gravity_mps2
+        fz_r = m * g * (1.0 - self.com_fraction) + (m * a_mps2 + f_aero_n) * self.com_height_m / self.wheelbase_m
+        fz_f = m * g - fz_r
+        (r0f, r0r), (czf, czr) = self.unloaded_radius_m, self.vertical_stiffness_npm
+        return r0f - np.clip(fz_f, 0.0, None) / czf, r0r - np.clip(fz_r, 0.0, None) / czr
 
     def engine_torque_nm(self, rpm: np.ndarray, throttle: np.ndarray) -> np.ndarray:
         """Vectorised 4.7 map (observer.forces.engine.engine_torque_nm)."""
@@ -207,6 +241,41 @@ def gps_course(log, latency_s: float) -> np.ndarray | None:
     return np.interp(log.t_s, tc, course)
 
 
+def road_speed(lg, settings: Settings, md: LongitudinalModel, cfg: LongitudinalSettings) -> np.ndarray:
+    """Road speed v (m/s) from the log: the pulse-compensated front wheel (free rolling under drive) on
+    its leaned rolling radius, anchored below ``gps_fuse_hz`` to the GPS Doppler speed.
+
+    Leaned radius: the contact moves onto the profile's shoulder with camber, z(gamma) < z(0) (5.5,
+    observer.tyre.profile), so v = omega (R_e + z(phi) - z(0)); phi is the log-only steady-turn roll
+    atan(-v psi'/g) + atan(a_y/a_z) (causes_lateral's reference; fixed-point passes). Without it v reads
+    up to ~4.5 % high in corners and dv/dt ~0.3 m/s^2 low on every corner exit (clean simulated laps).
+    GPS: the Doppler speed of the antenna (no slip, no radius), fixes moved back by the GPS latency
+    (6.6.12); the complementary split v = v_w + LP(v_gps - v_w) keeps the wheel's resolution and the
+    GPS's accuracy (clean simulated laps: dv/dt error on the balance samples 0.15 -> 0.10 m/s^2 rms).
+    """
+    fs = lg.fs_hz
+    v = lowpass(pulse_compensated_speed(lg, settings, "front"), 3.0, fs)
+    if cfg.lean_radius and lg.has("ay_mps2", "az_mps2", "wy_radps", "wz_radps"):
+        from observer.discovery.causes_lateral import _profile_yz
+        lp = lambda x: lowpass(np.asarray(x, float), cfg.roll_lowpass_hz, fs)
+        ay, az, wy, wz = lp(lg["ay_mps2"]), lp(lg["az_mps2"]), lp(lg["wy_radps"]), lp(lg["wz_radps"])
+        w = v / settings.nominal.wheel_radius_front_m
+        pf, re = md.profile_front, settings.nominal.wheel_radius_front_m
+        roll = np.zeros(lg.n)
+        for _ in range(4):
+            vl = w * (re + _profile_yz(pf, roll)[1] - pf[10])
+            yaw = np.sin(roll) * wy + np.cos(roll) * wz
+            roll = np.arctan(-vl * yaw / md.gravity_mps2) + np.arctan2(ay, np.maximum(az, 1e-3))
+        v = w * (re + _profile_yz(pf, roll)[1] - pf[10])
+    if cfg.gps_fuse_hz > 0 and "gps_speed_mps" in lg.columns:
+        gs = lg["gps_speed_mps"]
+        idx = np.flatnonzero(np.r_[True, np.diff(gs) != 0])
+        if len(idx) >= 20:
+            vg = np.interp(lg.t_s, lg.t_s[idx] - settings.nominal.gps_latency_s, gs[idx])
+            v = v + lowpass(lowpass(vg, cfg.gps_lowpass_hz, fs) - v, cfg.gps_fuse_hz, fs)
+    return v
+
+
 def lap_split(lc: LogContext, settings: Settings, cfg: LongitudinalSettings):
     """(train, held, block, unit, lap_start_indices) by whole laps (module docstring)."""
     if "long_split" in lc.cache:
@@ -250,7 +319,7 @@ def balance(lc: LogContext, settings: Settings, cfg: LongitudinalSettings) -> Ba
     v_f = lowpass(pulse_compensated_speed(lg, settings, "front"), 3.0, fs)
     v_r = lowpass(pulse_compensated_speed(lg, settings, "rear"), 3.0, fs)
     w_f, w_r = v_f / nom.wheel_radius_front_m, v_r / nom.wheel_radius_rear_m
-    v = v_f
+    v = road_speed(lg, settings, md, cfg)
     a = derivative(v, fs, 0.25)
     aw_f, aw_r = derivative(w_f, fs, 0.25), derivative(w_r, fs, 0.25)
     gear = np.clip(np.round(lg["gear"]).astype(int), 0, len(md.ratios) - 1)
@@ -259,14 +328,15 @@ def balance(lc: LogContext, settings: Settings, cfg: LongitudinalSettings) -> Ba
     engaged = (n_g > 0) & (np.abs(rpm - n_g * w_r * 60.0 / (2 * np.pi)) < cfg.engaged_rpm_tolerance * np.maximum(rpm, 1.0))
     te = md.engine_torque_nm(rpm, thr)
     eta = np.where(te > 0, md.efficiency, 1.0)
-    rf, rr = md.radius_front_m, md.radius_rear_m
+    f_aero = 0.5 * md.rho_kgpm3 * md.cda_m2 * v * np.abs(v)
+    rf, rr = md.torque_arms_m(lowpass(a, cfg.residual_lowpass_hz, fs), f_aero)
     f_drive = np.where(engaged, eta * n_g * te / rr - md.crank_inertia_kgm2 * n_g ** 2 * aw_r / rr, 0.0)
     f_brake = md.brake_front_nm_per_bar * lg["brake_front_bar"] / rf + md.brake_rear_nm_per_bar * lg["brake_rear_bar"] / rr
     f_wheels = md.inertia_front_kgm2 * aw_f / rf + md.inertia_rear_kgm2 * aw_r / rr
-    f_aero = 0.5 * md.rho_kgpm3 * md.cda_m2 * v * np.abs(v)
     f_mech = md.mech_lin_nspm * v + md.mech_const_n
     p, q, r0 = md.coast_pqr
-    f_wi = -(md.inertia_front_kgm2 / rf ** 2 + md.inertia_rear_kgm2 / rr ** 2) * (p * v * v + q * v + r0) \
+    f_wi = -(md.inertia_front_kgm2 / md.radius_front_m ** 2 + md.inertia_rear_kgm2 / md.radius_rear_m ** 2) \
+        * (p * v * v + q * v + r0) \
         if md.wheel_inertia_drag else 0.0
     res = a - (f_drive - f_brake - f_wheels - f_aero - f_mech - f_wi) / md.mass_kg
     res = lowpass(res, cfg.residual_lowpass_hz, fs)

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from observer.discovery.context import build_context
-from observer.discovery.longitudinal import LongitudinalSettings, balance, model_for
+from observer.discovery.longitudinal import LongitudinalSettings, balance, model_for, road_speed
 from observer.discovery.pipeline import diagnose_logs
 from observer.discovery.settings import load_settings
 from observer.discovery.signals import lowpass, pulse_compensated_speed
@@ -33,16 +33,18 @@ def with_drive_line(log, cda_scale=1.0, added_kg=0.0):
     md = model_for(LongitudinalSettings())
     fs = log.fs_hz
     t = log.t_s
-    v = lowpass(pulse_compensated_speed(log, s, "front"), 3.0, fs)   # the speed the balance reads
+    v = road_speed(log, s, md, LongitudinalSettings())               # the speed the balance reads
     a = np.gradient(v, t)
     w_r = v / s.nominal.wheel_radius_rear_m
     aw_r = a / s.nominal.wheel_radius_rear_m
     aw_f = a / s.nominal.wheel_radius_front_m
     m = md.mass_kg + added_kg
-    rf, rr = md.radius_front_m, md.radius_rear_m
+    # the wheels' torque arms: loaded radii at the nominal bike's load transfer (the balance's model)
+    rf, rr = md.torque_arms_m(lowpass(a, 1.0, fs), 0.5 * md.rho_kgpm3 * md.cda_m2 * v * v)
+    re_f, re_r = md.radius_front_m, md.radius_rear_m
     p, q, r0 = md.coast_pqr
     f_res = (0.5 * md.rho_kgpm3 * md.cda_m2 * cda_scale * v * v + md.mech_lin_nspm * v + md.mech_const_n
-             - (md.inertia_front_kgm2 / rf ** 2 + md.inertia_rear_kgm2 / rr ** 2) * (p * v * v + q * v + r0))
+             - (md.inertia_front_kgm2 / re_f ** 2 + md.inertia_rear_kgm2 / re_r ** 2) * (p * v * v + q * v + r0))
     f_need = m * a + md.inertia_front_kgm2 * aw_f / rf + md.inertia_rear_kgm2 * aw_r / rr + f_res
     # gear: the highest with rpm >= 9000
     rpm_g = md.ratios[None, 1:] * w_r[:, None] * 60 / (2 * np.pi)
@@ -108,3 +110,32 @@ def test_log_without_a_matching_drive_line_has_no_balance():
     s = load_settings()
     lc = build_context([log], s).logs[0]
     assert balance(lc, s, LongitudinalSettings.from_settings(s)) is None
+
+
+def test_torque_arms_are_the_loaded_radii():
+    """Static: R0 - static load / C_z, the bike file's own static tyre deflections (reference_pose); under
+    drive the rear arm shortens and the front lengthens (load transfer (m a + F_aero) h / L)."""
+    from observer.config import config_path, load_yaml
+    md = model_for(LongitudinalSettings())
+    geo = load_yaml(config_path("bikes", "cbr600rr.yaml")).child("reference_pose")
+    rf, rr = md.torque_arms_m(np.array([0.0, 4.5]), np.array([0.0, 300.0]))
+    assert abs(md.unloaded_radius_m[0] - rf[0] - geo.number("tyre_defl_front_m")) < 2e-4
+    assert abs(md.unloaded_radius_m[1] - rr[0] - geo.number("tyre_defl_rear_m")) < 2e-4
+    assert rr[1] < rr[0] - 0.002 and rf[1] > rf[0] + 0.001
+    assert rr[1] < md.radius_rear_m * 0.985     # ~2 % shorter than R_e under hard drive
+
+
+def test_road_speed_follows_the_leaned_wheels_and_gps():
+    """Wheels on their leaned rolling radii (as on the bike): the raw front wheel reads fast in corners;
+    the leaned-radius, GPS-anchored road speed follows the true speed."""
+    log, truth = make_lap_log(2.0, seed=45, leaned_wheels=True)
+    s = load_settings()
+    md = model_for(LongitudinalSettings())
+    fs = log.fs_hz
+    raw = lowpass(pulse_compensated_speed(log, s, "front"), 3.0, fs)
+    sl = slice(int(5 * fs), log.n - int(5 * fs))
+    v = truth["v"][sl]
+    err_raw = np.sqrt(np.mean((raw[sl] - v) ** 2))
+    for cfg in (LongitudinalSettings(gps_fuse_hz=0.0), LongitudinalSettings()):
+        err = np.sqrt(np.mean((road_speed(log, s, md, cfg)[sl] - v) ** 2))
+        assert err < 0.6 * err_raw, (cfg.gps_fuse_hz, err, err_raw)

@@ -82,6 +82,9 @@ class EffectSpec:
     acts_in: str          # 'sensor' | 'plant' | 'track'
     meaning: str
     params: tuple[Param, ...]
+    # the definition's revision: bumped when what the effect does to the plant changes, so that cached logs
+    # made with an earlier definition are not reused (tests/discovery/simlogs.SimSpec.key)
+    revision: int = 1
 
     def param(self, name: str) -> Param:
         for p in self.params:
@@ -159,12 +162,16 @@ CATALOGUE: dict[str, EffectSpec] = {s.name: s for s in (
                # 0.25 m off moves it (219.6 kg frame + rider); at 0.15 the lap rider's roll overshot to
                # 59 deg in the last bend and the front let go (seed 5, measured)
                (Param("m_per_rad", "m/rad", 0.08, "CoM offset (towards the inside) per rad of roll", -0.1, 0.1),)),
-    EffectSpec("tyre_lateral_grip", "plant", "a tyre's lateral grip differs: MF 6.2 scaling factors LMUY "
-               "(friction) and LKY (cornering stiffness) multiplied by scale",
+    EffectSpec("tyre_lateral_grip", "plant", "a tyre's lateral grip differs: its whole lateral force "
+               "characteristic is scaled, Fy(alpha, gamma, Fz) x scale at every slip and camber (friction LMUY, "
+               "cornering stiffness LKY and camber stiffness LKYC x scale; the camber shift PVY3, PVY4 / scale "
+               "because MF 6.2 4.E28 carries LKYC x LMUY): same shape, same slip at the peak",
                (Param("wheel", "-", "rear", "tyre", choices=_WHEEL),
                 # 0.7: a cold or part-worn tyre; the lap rider feels slides (control.GripFeel) but below
                 # ~0.7 the front lets go in the 17 m hairpin without a warning slide he could react to
-                Param("scale", "-", 0.9, "multiplier on lateral friction and cornering stiffness", 0.7, 1.5))),
+                Param("scale", "-", 0.9, "multiplier on the tyre's lateral force (friction, slip and camber "
+                      "stiffness)", 0.7, 1.5)),
+               revision=2),
     EffectSpec("mass_offset", "plant", "extra mass on the main frame (fuel, ballast, a heavier rider)",
                # -30 kg: a light rider, no fuel; +40 kg: a heavy rider and a full tank. A 100 kg pillion
                # is not raced: the lap rider stoppied (forward, high) or slid the rear (behind, low) at T1
@@ -258,6 +265,25 @@ class SensorModifications:
     stroke_offset_mm: dict[str, float] = field(default_factory=dict)
 
 
+def lateral_grip_scaling(scale: float) -> dict[str, float]:
+    """MF 6.2 parameter multipliers that scale a tyre's lateral force by ``scale`` at every (alpha, gamma, Fz,
+    kappa): Fy' = scale Fy (pure and combined slip), with the characteristic's shape unchanged.
+
+    In the pure-slip Fy0 (4.E19-4.E30, appendix A.2) Dy = mu_y Fz (mu_y ~ LMUY), Kya ~ LKY, Kyg0 ~ LKYC
+    and the camber shift SVyg = Fz (PVY3 + PVY4 dfz) gamma LKYC LMUY (4.E28). With LMUY, LKY, LKYC x s
+    the shape terms By = Kya/(Cy Dy) and SHy = (Kyg0 gamma - SVyg)/Kya (4.E27) stay the same and
+    Dy x s, but SVyg would go x s^2 (two scalings that MF means to be used one at a time); PVY3, PVY4 / s
+    keep it at x s, so Fy0 x s exactly. Combined slip: G_yk has no scaling and SVyk ~ mu_y (x s). Scaling
+    LMUY, LKY alone (the session-2 definition) moved the camber force the wrong way on the camber-dominated
+    tuned D211 front (SHy grows as LKY falls: MORE force at zero slip for a "grip" of 0.9).
+    Also scaled by it, as a tyre with less lateral force has: Mz's residual torque (Dr ~ LMUY) and the
+    Fy-proportional terms of Mz and Mx; the relaxation length sigma_y = Kya / C_y (x s). Fx is unchanged."""
+    s = float(scale)
+    if not s > 0.0:
+        raise EffectError(f"tyre_lateral_grip: scale must be > 0 (got {scale})")
+    return {"LMUY": s, "LKY": s, "LKYC": s, "PVY3": 1.0 / s, "PVY4": 1.0 / s}
+
+
 @dataclass
 class PlantModifications:
     """Plant-side effects, to be applied by the truth plant to its parameters and force hooks:
@@ -266,7 +292,7 @@ class PlantModifications:
                                  the wheel: omega = v_x / (scale r_eff)); truth wheel angles follow
     rider_lean_m_per_rad         main-frame A CoM lateral offset A_y = -k q9 (ISO y left: towards the
                                  inside of the turn for either sign of roll; 4.6 eq. 4.11)
-    tyre_scaling[wheel]          MF 6.2 user scaling factors to multiply: {'LMUY': s, 'LKY': s}
+    tyre_scaling[wheel]          MF 6.2 parameters to multiply (lateral_grip_scaling(s): Fy x s exactly)
     added_masses                 list of (kg, [x, y, z] m in the reference pose) point masses on frame A
     cda_scale                    multiplier on the aerodynamic drag area (and lift: same dynamic pressure)
     brake_gain[wheel]            multiplier on brake torque per bar
@@ -276,7 +302,7 @@ class PlantModifications:
     rolling_radius_scale: dict[str, float] = field(default_factory=lambda: {"front": 1.0, "rear": 1.0})
     rider_lean_m_per_rad: float = 0.0
     tyre_scaling: dict[str, dict[str, float]] = field(
-        default_factory=lambda: {"front": {"LMUY": 1.0, "LKY": 1.0}, "rear": {"LMUY": 1.0, "LKY": 1.0}})
+        default_factory=lambda: {"front": lateral_grip_scaling(1.0), "rear": lateral_grip_scaling(1.0)})
     added_masses: list[tuple[float, tuple[float, float, float]]] = field(default_factory=list)
     cda_scale: float = 1.0
     brake_gain: dict[str, float] = field(default_factory=lambda: {"front": 1.0, "rear": 1.0})
@@ -312,8 +338,8 @@ def plant_modifications(effects: list[Effect], start_heading_rad: float = 0.0) -
         elif e.name == "rider_lean":
             mods.rider_lean_m_per_rad += e["m_per_rad"]
         elif e.name == "tyre_lateral_grip":
-            for k in ("LMUY", "LKY"):
-                mods.tyre_scaling[e["wheel"]][k] *= e["scale"]
+            for k, f in lateral_grip_scaling(e["scale"]).items():
+                mods.tyre_scaling[e["wheel"]][k] *= f
         elif e.name == "mass_offset":
             mods.added_masses.append((e["kg"], (e["x_m"], e["y_m"], e["z_m"])))
         elif e.name == "aero_drag":

@@ -31,3 +31,24 @@ rider_lean:
   # start-up memory into the first (training) lap (clean seeds: train -0.007..-0.010 vs held +0.000..+0.005
   # m/rad; the log reference gives both laps within 0.002 m/rad)
   roll_source: log
+
+tyre_lateral_grip:
+  # 5.4.1 on the observer: the tyre's lateral-force scale (firmware_sim's tyre_lateral_grip: Fy x scale, friction,
+  # slip and camber stiffness) re-fitted by golden section on the weighted, nominal-normalised training-lap
+  # innovations of these channels (observer_provider rerun). Steering and both suspensions are the thesis's
+  # weighted error (Fig. 5.16); the yaw and roll rates are where a front/rear force imbalance first shows in the
+  # observer (2-lap seed 5, front 0.9 planted, training RMS at 0.9 / nominal: wz 0.86, wx 0.87, fork 0.41,
+  # swing arm 0.72, steer 0.93; clean seed 1: every channel's minimum at 1.0 +- 0.05)
+  channels:
+    steer_stroke_mm: 1.0
+    fork_mm: 0.5
+    rear_stroke_mm: 0.5
+    wz_radps: 1.0
+    wx_radps: 0.5
+  # Searched as a grip LOSS (scale lo..1): on lap data a loss of one tyre and a gain of the other shift the
+  # understeer balance alike (front 0.9 planted: training error 3.14 at front 0.9, 2.86 at rear 1.1, normalised
+  # sum of 5 channels) and are not separable; the loss is the common fault (cold, worn, wrong pressure)
+  lo: 0.6
+  tol: 0.01                           # bracket width at the end (scale units); 0.25 |s - 1| is the tolerance asked
+  passes: 10                          # golden-section iterations per wheel (0.4 -> 0.01 needs 8)
+  practical: 0.05                     # |scale - 1| worth reporting (clean laps: minimum within 0.05 of 1)

@@ -1008,18 +1008,18 @@ class RiderLean(_ObserverCause):
 @register
 class TyreLateralGrip(_ObserverCause):
     name = "tyre_lateral_grip"
-    summary = "a tyre's lateral grip differs (MF 6.2 LMUY, LKY scaled)"
-    signature = ("steering angle vs roll error (Fig. 5.14): steer innovation binned against roll and lateral "
-                 "acceleration; front vs rear from the sign of the steer error and the yaw-rate innovation")
-    extension = ("lateral-force scale re-fitted by golden section on the weighted steering and suspension error "
-                 "(5.4.1: bracket 0.5-1.5 x, tolerance 0.05, 6 passes; fitting.golden_section / tune_parameters)")
-    gain_metric = "weighted RMSE of steering and suspension on held-out laps (Fig. 5.16)"
-    # The refit is off on laps (diagnose.yaml observer_refits; ARCHITECTURE "Lateral causes"): with the tuned
-    # D211 front, LMUY, LKY x 0.9 moves Fy at the same slips by 3-7 % and the steady steer by ~0.02 deg (MF 6.2
-    # 4.E27: SHy = (Kyg0 gamma - SVyg)/Kya grows as LKY falls). The 08:45 observer's cornering deficit (steer
-    # 0.907 x the pot, front Fy 10 % short) drove it to 0.70 on clean laps; the 09:08 observer has none (steer
-    # 0.984, front Fy +0.2 %), yet its training minima scatter 0.8-1.15 over clean seeds and a planted 0.9 moves
-    # the minimum to ~0.7 (seed 5): not calibrated to the plant's parameter.
+    source = "log+observer"
+    summary = "a tyre's lateral grip differs: its lateral force x scale (friction, slip and camber stiffness)"
+    signature = ("the observer's yaw- and roll-rate innovations, its steering (Fig. 5.14) and suspension errors in "
+                 "corners, all lowered together when one tyre's lateral force is scaled in the observer")
+    extension = ("that tyre's lateral-force scale re-fitted by golden section on the weighted steering, suspension "
+                 "and yaw/roll-rate error of the training laps (5.4.1; causes_lateral.tyre_grip_candidates, "
+                 "configs/discovery/lateral.yaml)")
+    gain_metric = "weighted RMS of those channels' innovations, each normalised by its nominal RMS, on held-out laps"
+
+    def candidates(self, ctx: Context) -> list[Candidate]:
+        from observer.discovery.causes_lateral import tyre_grip_candidates
+        return tyre_grip_candidates(ctx)
 
 
 @register

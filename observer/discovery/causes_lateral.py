@@ -84,6 +84,15 @@ class RiderLeanSettings:
     roll_source: str              # "log" (steady-turn reference from the log) or "observer" (its roll estimate)
 
 
+@dataclass(frozen=True)
+class GripSettings:
+    channels: tuple[tuple[str, float], ...]   # (log channel, weight) of the refit's error
+    lo: float                                   # lowest scale searched (the search is lo..1: a grip loss)
+    tol: float
+    passes: int
+    practical: float                            # |scale - 1| worth reporting
+
+
 @lru_cache(maxsize=4)
 def load_lateral(path: str | None = None) -> tuple[LateralBike, RiderLeanSettings]:
     """(bike, rider_lean settings) from configs/discovery/lateral.yaml and the bike file it points to."""
@@ -119,6 +128,18 @@ def load_lateral(path: str | None = None) -> tuple[LateralBike, RiderLeanSetting
                            r.number("practical_m_per_rad", ge=0), r.integer("roll_bins", ge=2),
                            r.string("roll_source", choices=("log", "observer")))
     return bike, st
+
+
+def load_grip_settings(path: str | None = None) -> GripSettings:
+    """The tyre_lateral_grip block of configs/discovery/lateral.yaml."""
+    p = Path(path) if path else config_path(*SETTINGS_FILE)
+    g = load_yaml(p).child("tyre_lateral_grip")
+    ch = g.child("channels")
+    chans = tuple((k, ch.number(k, gt=0)) for k in ch.keys())
+    if not chans:
+        raise ch.error("channels", "at least one channel: weight")
+    return GripSettings(chans, g.number("lo", gt=0, lt=1), g.number("tol", gt=0), g.integer("passes", ge=1),
+                        g.number("practical", gt=0))
 
 
 def _profile_yz(coeffs: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -265,3 +286,76 @@ def _bins_text(b) -> str:
     cells = ", ".join(f"{np.degrees(c):.0f} deg: {1000 * m:+.0f} mm" for c, m, n in zip(b.centres, b.mean, b.count) if n > 0)
     return f"{cells} (F = {b.f_stat:.1f}, p = {b.p_value:.2g})"
 
+
+
+# ---------------------------------------------------------------------------------------------------------
+# tyre_lateral_grip: 5.4.1's golden-section refit on the observer
+# ---------------------------------------------------------------------------------------------------------
+def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list[Candidate]:
+    """The tyre_lateral_grip candidate, or [] without observer re-runs or when the refit stays near nominal.
+
+    For each wheel, golden section (fitting.golden_section) on s in [lo, 1] of
+        J(s) = sum_channels w_c mean_train(nu_c(s)^2) / mean_train(nu_c(1)^2)
+    with nu_c(s) the observer's innovation (or prediction error) of channel c when that tyre's lateral force is
+    scaled by s (observer_provider rerun, the simulator's definition). The wheel with the lower J is named; its
+    held-out errors before/after are each channel's held-out innovations divided by its nominal held-out RMS and
+    weighted by sqrt(w_c) (so the pooled RMS is the same weighted, normalised error as J)."""
+    from observer.discovery.fitting import golden_section
+    gs = load_grip_settings(settings_path)
+    lcs = [lc for lc in ctx.logs if lc.innovations is not None and lc.innovations.rerun is not None]
+    if not lcs:
+        return []
+    chans = [(c, w) for c, w in gs.channels if all(c in lc.innovations.nu for lc in lcs)]
+    if not chans:
+        return []
+
+    def ms(x, m):
+        v = x[m]
+        v = v[np.isfinite(v)]
+        return float(np.mean(v * v)) if len(v) else np.nan
+
+    norm = {(lc.index, c, a): ms(lc.innovations.nu[c], getattr(lc, a)) for lc in lcs for c, _ in chans
+            for a in ("train", "held")}
+    fits = {}
+    for wheel in ("front", "rear"):
+        key = f"tyre_lateral_grip.{wheel}.scale"
+        runs: dict[float, list] = {}
+
+        def run(s, key=key, runs=runs):
+            if s not in runs:
+                runs[s] = [(lc, lc.innovations.rerun({key: s})) for lc in lcs]
+            return runs[s]
+
+        def cost(s):
+            tot = 0.0
+            for lc, inn in run(s):
+                for c, w in chans:
+                    n = norm[(lc.index, c, "train")]
+                    if n > 0:
+                        tot += w * ms(inn.nu[c], lc.train) / n
+            return tot
+
+        res = golden_section(cost, gs.lo, 1.0, tol=gs.tol, passes=gs.passes)
+        fits[wheel] = (float(res.x), float(res.fx), run(float(res.x)), res)
+    j1 = sum(w for _, w in chans) * len(lcs)                 # J(1) by construction
+    wheel = min(fits, key=lambda k: fits[k][1])
+    s, j, best, res = fits[wheel]
+    other = "rear" if wheel == "front" else "front"
+    parts = []
+    for lc, inn in best:
+        m = lc.held
+        for c, w in chans:
+            n = norm[(lc.index, c, "held")]
+            if not n > 0:
+                continue
+            k = np.sqrt(w / n)
+            parts.append((k * lc.innovations.nu[c][m], k * inn.nu[c][m], lc.block[m]))
+    eb, ea, blk = _pool(parts)
+    ev = (f"5.4.1 golden-section refit on the observer: {wheel} tyre lateral force x {s:.3f} "
+          f"({res.evaluations} model runs) lowers the weighted training error "
+          f"({', '.join(f'{c} {w:g}' for c, w in chans)}; each normalised by its nominal RMS) {j1:.2f} -> {j:.2f}; "
+          f"{other} tyre best at x {fits[other][0]:.3f} ({fits[other][1]:.2f}); searched as a loss (lo..1): a loss of "
+          f"one tyre and a gain of the other are not separable on lap data")
+    return [Candidate("tyre_lateral_grip", {"wheel": wheel, "scale": s}, ev, [c for c, _ in chans],
+                      float(j1 - j), abs(s - 1.0) >= gs.practical, eb, ea, blk, group="tyre_lateral_grip",
+                      unit="normalised", y_meas=None)]

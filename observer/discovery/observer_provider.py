@@ -12,7 +12,7 @@ run offline over one measured log, with re-runs under changed physical parameter
     rear_stroke_mm    the observer's swing-arm angle q2 through the A/B/C sensor geometry (6.6.8);
 * ``rerun({key: value})``: the same log through the observer with parameters changed in its packed
   constants (no rebuild; keys as the simulator's effect parameters):
-    tyre_lateral_grip.<front|rear>.scale   MF 6.2 LMUY and LKY of that tyre times scale (as firmware_sim)
+    tyre_lateral_grip.<front|rear>.scale   that tyre's lateral force x scale: firmware_sim.effects.lateral_grip_scaling
     brake_gain.<front|rear>.scale          brake torque per bar of that wheel times scale
     aero_drag.scale                        CdA times scale (eq. 4.5)
     stroke_sensor_offset.<channel>.mm      the log's stroke reading minus mm (sensor-model correction)
@@ -92,9 +92,10 @@ def _changed_constants(core, params: dict) -> np.ndarray:
     for wheel, seg in (("front", "pv_f"), ("rear", "pv_r")):
         k = f"tyre_lateral_grip.{wheel}.scale"
         if k in params:
+            from firmware_sim.effects import lateral_grip_scaling     # the simulator's own definition
             s = _segment(core, seg)
-            for n in ("LMUY", "LKY"):
-                C[s.start + PARAM_NAMES.index(n)] *= float(params[k])
+            for n, f in lateral_grip_scaling(float(params[k])).items():
+                C[s.start + PARAM_NAMES.index(n)] *= f
     misc = _segment(core, "misc")
     for wheel, idx in (("front", M_BRK_F), ("rear", M_BRK_R)):
         k = f"brake_gain.{wheel}.scale"

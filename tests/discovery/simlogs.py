@@ -40,7 +40,14 @@ class SimSpec:
         return cmd
 
     def key(self) -> str:
-        return f"{self.scenario}|{self.laps}|{self.seed}|{';'.join(self.effects)}"
+        """The run's identity; an effect whose definition was revised (firmware_sim.effects EffectSpec.revision
+        > 1) carries '@r<revision>', so a log made with an earlier definition is simulated again."""
+        from firmware_sim.effects import CATALOGUE
+        eff = []
+        for e in self.effects:
+            spec = CATALOGUE.get(e.partition(":")[0].strip())
+            eff.append(e + (f"@r{spec.revision}" if spec is not None and spec.revision > 1 else ""))
+        return f"{self.scenario}|{self.laps}|{self.seed}|{';'.join(eff)}"
 
 
 def cache_dir(tmp_path_factory) -> Path:

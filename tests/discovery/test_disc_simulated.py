@@ -88,10 +88,6 @@ def check_finding(f: dict, name: str, planted: float | None = None) -> None:
 #: effects the present tool + observer do not find reliably on 2-lap logs (seed 5/6 numbers, issue 8 report);
 #: the assertion is unchanged, the marker records why it fails (strict=False: remove it when it passes)
 NOT_YET = {
-    "tyre_lateral_grip": ("LMUY, LKY x 0.9 on the tuned D211 front moves Fy at the same slips by 3-7 % and the steady steer "
-                          "by ~0.02 deg (camber force dominates; MF 6.2 SHy = Kyg gamma / Kya grows as LKY falls); the "
-                          "observer grip re-run (off) is not calibrated: training minima 0.8-1.0 / 1.1-1.2 on clean seeds "
-                          "5 / 201, ~0.7 for the planted 0.9 (09:08 observer); log: clean"),
     # the two below passed on logs cached by an earlier simulator build; on logs made by the present one
     # (fresh clone, 10:20 UTC) the longitudinal causes mistake them for each other
     "aero_drag": ("fresh 2-lap log, seed 5: top finding mass_offset 18.6 kg (held-out 0.374 -> 0.125 m/s^2), then "

@@ -126,7 +126,8 @@ def test_plant_modifications_collect_plant_effects():
     m = plant_modifications(effs, start_heading_rad=-np.pi / 2)     # start straight heading south
     assert m.rolling_radius_scale == {"front": 1.0, "rear": 0.98}
     assert m.rider_lean_m_per_rad == 0.1
-    assert m.tyre_scaling["front"] == {"LMUY": 0.8, "LKY": 0.8} and m.tyre_scaling["rear"]["LMUY"] == 1.0
+    assert m.tyre_scaling["front"] == pytest.approx({"LMUY": 0.8, "LKY": 0.8, "LKYC": 0.8, "PVY3": 1.25, "PVY4": 1.25})
+    assert m.tyre_scaling["rear"]["LMUY"] == 1.0
     assert m.added_masses == [(12.0, (0.5, 0.0, 0.9))]
     assert m.cda_scale == 1.2 and m.brake_gain == {"front": 1.0, "rear": 0.7}
     np.testing.assert_allclose(m.wind_enu_mps, (0.0, 4.0), atol=1e-12)   # blowing north, against the bike

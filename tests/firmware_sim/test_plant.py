@@ -89,7 +89,9 @@ def test_tyre_lateral_grip_scales_cornering_stiffness(nominal):
     _, o1 = _steady(veh, 20.0, 0.4)
     a0, a1 = o0["slip_angle_rear_lagged_rad"], o1["slip_angle_rear_lagged_rad"]
     assert a1 / a0 > 1.1                       # less stiffness: more slip for the turn's side force
-    assert o1["slip_angle_front_lagged_rad"] == pytest.approx(o0["slip_angle_front_lagged_rad"], rel=0.1)
+    # the front's slip (near zero here: its camber force carries the turn) moves far less than the rear's
+    df = o1["slip_angle_front_lagged_rad"] - o0["slip_angle_front_lagged_rad"]
+    assert abs(df) < 0.2 * abs(a1 - a0)
 
 
 def test_added_mass_loads_the_tyres(nominal):

@@ -68,3 +68,77 @@ def test_gyroscopic_couple_is_the_clean_bias_of_eq_4_11():
     expected = -(bike.spin_inertia_front_kgm2 / R_FRONT + bike.spin_inertia_rear_kgm2 / R_REAR) / bike.body_a_mass_kg * shape
     assert abs(k_with) < 0.003
     assert k_without == pytest.approx(expected, rel=0.25)
+
+
+# ------------------------------------------------------------------------- tyre_lateral_grip (the refit)
+def _toy_grip_provider(front_true: float, rear_true: float):
+    """A stand-in observer whose cornering innovations vanish only with the tyres' true lateral-force scales:
+    a front deficit shows as steering and yaw-rate error growing with |roll| (the understeer of Fig. 5.14),
+    a rear deficit with the opposite sign and half the suspension response. rerun() takes the simulator's keys."""
+    from observer.discovery import innovations as innov
+    from observer.discovery.signals import lowpass
+
+    def provider(columns, config_path):
+        t = columns["t_s"]
+        fs = 1.0 / np.median(np.diff(t))
+        roll = lowpass(-np.arctan(columns["wz_radps"] * columns["wheel_rear_radps"] * R_REAR / 9.81), 1.0, fs)
+        rng = np.random.default_rng(4)
+        noise = {k: s * rng.standard_normal(len(t)) for k, s in
+                 (("steer_stroke_mm", 0.1), ("fork_mm", 0.1), ("rear_stroke_mm", 0.1), ("wz_radps", 0.003),
+                  ("wx_radps", 0.01))}
+
+        def innovations(sf, sr):
+            df, dr = (1 / sf - 1 / front_true), (1 / sr - 1 / rear_true)
+            a = np.abs(roll)
+            nu = {"steer_stroke_mm": noise["steer_stroke_mm"] - 3.0 * (df - 0.8 * dr) * a,
+                  "fork_mm": noise["fork_mm"] + 1.0 * (df - 0.5 * dr) * a,
+                  "rear_stroke_mm": noise["rear_stroke_mm"] + 0.5 * (df + dr) * a,
+                  "wz_radps": noise["wz_radps"] + 0.05 * (df - dr) * np.sign(roll) * a,
+                  "wx_radps": noise["wx_radps"] + 0.1 * df * a}
+            return innov.Innovations(t_s=t, nu=nu, predicted={}, estimates={"roll_rad": roll},
+                                     rerun=lambda p: innovations(sf * p.get("tyre_lateral_grip.front.scale", 1.0),
+                                                                 sr * p.get("tyre_lateral_grip.rear.scale", 1.0)))
+        return innovations(1.0, 1.0)
+    return provider
+
+
+@pytest.fixture
+def grip_provider():
+    from observer.discovery import innovations as innov
+    yield innov.register_provider
+    innov.register_provider(None)
+
+
+@pytest.mark.parametrize("wheel,s", [("front", 0.85), ("rear", 0.8)])
+def test_tyre_grip_refit_names_the_wheel_and_its_scale(grip_provider, wheel, s):
+    log, _ = make_lap_log(4.2, seed=35)
+    grip_provider(_toy_grip_provider(s if wheel == "front" else 1.0, s if wheel == "rear" else 1.0))
+    cands = cl.tyre_grip_candidates(_ctx_with_innovations(log))
+    assert len(cands) == 1
+    c = cands[0]
+    assert c.parameters["wheel"] == wheel and c.parameters["scale"] == pytest.approx(s, abs=0.01)
+    assert c.practical
+    assert np.sqrt(np.mean(c.e_after ** 2)) < 0.8 * np.sqrt(np.mean(c.e_before ** 2))   # held-out gain
+
+
+def test_tyre_grip_refit_on_nominal_tyres_is_not_practical(grip_provider):
+    log, _ = make_lap_log(4.2, seed=36)
+    grip_provider(_toy_grip_provider(1.0, 1.0))
+    (c,) = cl.tyre_grip_candidates(_ctx_with_innovations(log))
+    assert abs(c.parameters["scale"] - 1.0) < 0.02 and not c.practical
+
+
+def test_tyre_grip_without_observer_reruns_gives_nothing():
+    log, _ = make_lap_log(4.2, seed=36)
+    from observer.discovery.context import build_context
+    from observer.discovery.settings import load_settings
+    assert cl.tyre_grip_candidates(build_context([log], load_settings())) == []
+
+
+def _ctx_with_innovations(log):
+    from observer.discovery.context import build_context
+    from observer.discovery.innovations import attach_innovations
+    from observer.discovery.settings import load_settings
+    ctx = build_context([log], load_settings())
+    attach_innovations(ctx)
+    return ctx

@@ -137,6 +137,15 @@ class AeroDragBalance(_BalanceCause):
     def _practical(self, ctx, cfg, p):
         return abs(p - 1.0) >= cfg.practical_cda_scale
 
+    def explains(self, mine: Candidate, other: Candidate) -> bool:
+        """A brake gain of the same sign: the braking force balance of brake_gain (causes_wheel.py) takes the
+        nominal CdA and a mass nuisance pinned on drive samples, and a drag excess enters both (the drive
+        samples read it as added mass, ~18 kg for CdA x 1.4), so the brakes seem to decelerate more per bar
+        (fresh aero_drag 1.4 log: brake_gain front 1.18 beside aero_drag 1.38)."""
+        if other.cause != "brake_gain":
+            return False
+        return bool(np.sign(other.parameters.get("scale", 1.0) - 1.0) == np.sign(mine.parameters["scale"] - 1.0))
+
 
 def _wind_delta(cfg, b, wx: float, wy: float) -> np.ndarray:
     k = model_for(cfg).half_rho_cda_over_m()

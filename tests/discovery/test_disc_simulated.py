@@ -87,13 +87,10 @@ def check_finding(f: dict, name: str, planted: float | None = None) -> None:
 
 #: effects the present tool + observer do not find reliably on 2-lap logs (seed 5/6 numbers, issue 8 report);
 #: the assertion is unchanged, the marker records why it fails (strict=False: remove it when it passes)
-NOT_YET = {
-    # the two below passed on logs cached by an earlier simulator build; on logs made by the present one
-    # (fresh clone, 10:20 UTC) the longitudinal causes mistake them for each other
-    "aero_drag": ("fresh 2-lap log, seed 5: top finding mass_offset 18.6 kg (held-out 0.374 -> 0.125 m/s^2), then "
-                  "brake_gain front 1.18; the v^2 drag residual is absorbed by the added-mass regressor -a/m"),
-    "road_grade": ("fresh 2-lap log, seed 5: top finding headwind 7.6 m/s from -77 deg (held-out 0.200 -> 0.148 "
-                   "m/s^2): the grade along the lap aliases onto the heading-dependent wind term"),
+NOT_YET: dict[str, str] = {
+    # aero_drag and road_grade were here (fresh 2-lap logs: mass_offset 18.6 kg and headwind 7.6 m/s found
+    # instead); with the balance's leaned-radius, GPS-anchored speed and loaded torque arms (session 3) they
+    # pass: aero_drag 1.381 (held-out 0.361 -> 0.072 m/s^2), road_grade nutts_8m 0.845 (0.159 -> 0.089)
 }
 
 

@@ -132,7 +132,17 @@ thesis_observer:
   # Clutch judged engaged when the logged rpm is within this fraction of u6 x overall ratio (the
   # gear assistant's own tolerance is 6 %, configs/sensors.yaml; pulse-timed rpm at 800 Hz, 12 teeth,
   # adds a few %): 0.12. Otherwise the engine runs free at the logged rpm and no drive reaches the wheel.
-  clutch_tolerance: 0.12
+  clutch_tolerance: 0.03
+  # Clutch judgment (thesis_observer._clutch_gear): out after the engine speed has left the engaged
+  # gear's ratio for clutch_disengage_s, in again once one gear's ratio has held for clutch_engage_s;
+  # the gear is the one that matches. Session 3 (A7): with the single-tick 12 % test on the gear
+  # channel the model drove the rear wheel with the down-shift blip (30 % throttle, clutch pulled):
+  # +1000 N Fx and +-400 N Fz rear, 78-83 % of the Fz rear MSE on seeds 1-3 in 6 % of the time.
+  # 0.03: engaged |e| is < 0.005 for 90 % and < 0.025 for 99.9 % of the time (slip and pulse timing);
+  # 0.01 s rides over the pulse-timed rpm's transitional value at a clutchless up-shift; 0.04 s is
+  # longer than a blip takes to sweep a +-3 % band (~15 ms). Seeds 1-3: Fz rear 4.94 -> 2.5 %.
+  clutch_engage_s: 0.04
+  clutch_disengage_s: 0.01
   # A lost tick repeats the prediction; more than this many at once (a long bus dropout) are not
   # caught up, the model just continues (0.1 s).
   max_catch_up_ticks: 80
@@ -247,6 +257,36 @@ thesis_observer:
     roll_anchor_tau_s: 5.0
     anchor_max_roll_rate_radps: 0.05      # |w1 - mu w3| below this (steady roll)
     anchor_max_roll_deg: 20.0             # |roll| below this
+  lateral_velocity:
+    # Lateral velocity from the accelerometers (thesis_observer._lateral_velocity_step; not in the
+    # thesis, whose C has no accelerometer row): the IMU's lateral specific force, turned into the
+    # heading frame with the model's roll and pitch, integrated to the IMU point's lateral velocity and
+    # carried to the rear contact by the gyros and the swing-arm rate. Nothing else measures the
+    # lateral velocity, which sets both slip angles. Used only while the accelerometers are judged
+    # usable (rider_com usability, 4.6); otherwise off (the model alone, as the thesis).
+    # The integral z drifts (the roll error x g, noise): it is pulled to the model's own value with
+    # anchor_tau_s, and the model is corrected by gain_per_tick x (z - model) high-passed with
+    # highpass_tau_s, so at low frequency the model's tyre-force balance stays in charge and a constant
+    # accelerometer error (bias, a rider's hang-off) has no lasting effect. Checked offline on seed 1
+    # (observer's own roll, pitch and rates): the kinematic rear slip velocity against the truth's after
+    # a 0.3 Hz high-pass 0.024 m/s rms, the model's 0.062 (1 Hz: 0.016 against 0.048); the heading's
+    # rate must include the frame pitch rate (psi' = w_hz + mu' sin(phi); with w_hz alone: 0.12).
+    # Seeds 1-3, 3 laps (with the clutch judgment above), worst seed, gain / taus:
+    #   off               Fy front 10.5 %, Fy rear 6.7 %, slip rear 0.191 deg, roll 0.28, Fz rear 2.9 %
+    #   0.03 / 0.3 s      8.5 %, 5.4 %, 0.154 deg, 0.29 deg, 3.1 %
+    #   0.03 / 0.5 s      8.1 %, 5.0 %, 0.150 deg, 0.31 deg, 3.2 %
+    #   0.05 / 0.3 s      7.9 %, 5.0 %, 0.145 deg, 0.31 deg, 3.2 %
+    #   0.05 / 0.5 s      7.6 %, 4.7 %, 0.140 deg, 0.34 deg, 3.3 %
+    #   0.08 / 0.3 s      7.3 %, 4.7 %, 0.137 deg, 0.35 deg, 3.3 %
+    #   0.2 / 1 s         14 % (too stiff: the model's lateral velocity then follows the drift)
+    # 0.03 / 0.3 s: on the fast tests' synthetic log (accelerometers of a point-mass lean, not of a bike
+    # on its tyre profiles) the larger gains move the model's mean tyre load by 9-11 %.
+    # attitude_roll: true would take the attitude filter's roll for the gravity projection (same
+    # results on seeds 1-3).
+    enabled: true
+    gain_per_tick: 0.03
+    anchor_tau_s: 0.3
+    highpass_tau_s: 0.3
   steering:
     # Steering torque (4.12) = steering_correction (g1 e_x - g2 e_z - g3 sin(roll) e_y + k_roll E)
     # + ki_roll integral(E) + ki_yaw integral(-e_psi), where E = phi_att - roll is the roll-error

@@ -8,7 +8,8 @@ is left out.
     rmse[q]        sqrt(mean((est - truth)^2)) for every shared quantity
     fz_*_rel       rmse(Fz) / mean(truth Fz)            (target <= 0.05)
     fy_*_rel       rmse(Fy) / rms(truth Fy)             (target <= 0.10)
-    drift          per lap: mean error of roll and speed (no drift: no trend over laps)
+    drift          per lap: mean error of roll and speed (no drift: no trend over laps), and the
+                   lap's sample count n (the log ends a few samples into the next lap)
 """
 from __future__ import annotations
 
@@ -81,6 +82,7 @@ def compare(est: Mapping[str, np.ndarray], truth: Mapping[str, np.ndarray], warm
             laps[int(L)] = {q: float(np.nanmean(err[q][sel])) for q in ("speed_mps", "roll_rad") if q in err}
             laps[int(L)].update({f"{q}_rmse": float(np.sqrt(np.nanmean(err[q][sel] ** 2)))
                                  for q in ("speed_mps", "roll_rad") if q in err})
+            laps[int(L)]["n"] = int(sel.sum())
     ok = {k: (m[k] <= v) for k, v in TARGETS.items() if k in m}
     return {"rmse": rmse, "metrics": m, "targets": dict(TARGETS), "pass": ok, "laps": laps,
             "n": int(keep.sum())}

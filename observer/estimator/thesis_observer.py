@@ -3,6 +3,10 @@ kept on the real bike by the measurements, one numba kernel per 800 Hz tick.
 
 Per tick k (dt = 1/800 s; a lost tick repeats the prediction), with x = [u1, q1, ..., u11, q11]:
 
+0. Clutch and gear (config ``clutch_*``): the log has no clutch channel; engaged in gear g once the
+   logged engine speed has matched u6 x N_g (or the logged rear wheel x N_g) within clutch_tolerance
+   for clutch_engage_s, out once it has left it for clutch_disengage_s (_clutch_gear): a down-shift
+   blip with the lever pulled no longer drives the rear wheel (session 3, analysis by A7).
 1. Predict (Hammerstein form, 4.10): u_in from the state and the logged inputs,
      tyres   per wheel Fz = max(0, k_z q + c_z dq/dt) (q3, q4), kappa = (Omega r_e - V_x)/|V_x|,
              alpha = atan(V_sy/|V_x|), camber gamma (observer/model/tyre_law.py), from the scheduled
@@ -46,6 +50,14 @@ Per tick k (dt = 1/800 s; a lost tick repeats the prediction), with x = [u1, q1,
              phi_att) only while |phi_att'| < anchor_max_roll_rate and |phi_att| < anchor_max_roll
              (the steady-turn relation is wrong by degrees in roll-in/out and at high lean);
              E = phi_att - q9 is the roll-error estimate of the k_roll channel and the q9/u9 correction.
+   lateral velocity (config ``lateral_velocity``; not in the thesis's C, which has no accelerometer
+             row): the IMU's lateral specific force, turned into the heading frame with the roll and
+             pitch, integrated to the IMU point's lateral velocity and carried to the rear contact
+             with the gyros and the swing-arm rate, corrects the model's lateral velocity (u7, u8
+             across the heading) by its high-passed difference from the model's, only while the
+             accelerometers are judged usable (4.6; otherwise the model alone, as the thesis). The
+             model's lateral velocity sets both slip angles and nothing else measures it: in roll-in
+             under braking it was off by up to 0.25 m/s (rear slip angle 0.75 deg, front Fy 300 N).
 3. Rider CoM (4.6): accelerometer usability test; eq. 4.11 from the low-passed a_y/a_z, else the
    surrogate a'_y = -1.9 q9, a'_z; A_y -> rider_offset_m of the next prediction.
 4. TC/ABS (4.13): slip ratios of the measured wheel speeds against the model's axle speeds
@@ -148,7 +160,8 @@ PAR_NAMES: tuple[str, ...] = (
     "l_psi", "l_rq", "l_ru", "sur_geom", "roll_max",
     "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency", "att_alpha", "l_sq", "l_su", "k_steer_t",
     "l_sv", "l_st", "st_int_max", "att_max_rate", "att_max_roll", "l1f_hp", "l2f_hp", "l1r_hp", "l2r_hp",
-    "nu_lp_alpha",
+    "nu_lp_alpha", "vy_on", "vy_gain", "vy_anchor_a", "vy_hp_a", "vy_imu_dx", "vy_imu_dz", "vy_sa_len",
+    "clutch_in_s", "clutch_out_s", "vy_rollsrc",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -159,19 +172,22 @@ N_PAR = len(PAR_NAMES)
  P_ALT0, P_MAXTICKS, P_CAMBER_EVERY, P_Q1MIN, P_Q1MAX, P_Q2MIN, P_Q2MAX, P_RRVMIN, P_ETAU_A, P_KSPIN, P_VREF, P_FVMIN,
  P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
  P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT, P_ATT_ALPHA, P_LSQ, P_LSU, P_KSTT, P_LSV, P_LST, P_STIMAX, P_ATT_RATE,
- P_ATT_ROLL, P_L1F_HP, P_L2F_HP, P_L1R_HP, P_L2R_HP, P_NULP) = range(N_PAR)
+ P_ATT_ROLL, P_L1F_HP, P_L2F_HP, P_L1R_HP, P_L2R_HP, P_NULP, P_VY_ON, P_VY_GAIN, P_VY_ANCHOR, P_VY_HP,
+ P_VY_DX, P_VY_DZ, P_VY_SA, P_CL_IN, P_CL_OUT, P_VY_ROLLSRC) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
     "init", "du6dt", "abs_f", "abs_r", "int_yaw", "int_roll", "roll_ref", "tsteer", "offset", "re_f", "re_r",
     "gps_have", "gps_x", "gps_y", "yaw_init", "tick", "ct_f", "ct_r", "a_model", "last_lat", "last_lon", "e_roll",
-    "resets", "roll_att", "steer_prev", "steer_age", "steer_dist", "nu1_lp", "nu2_lp",
+    "resets", "roll_att", "steer_prev", "steer_age", "steer_dist", "nu1_lp", "nu2_lp", "vy_kin", "vy_dlp",
+    "cl_on", "cl_gear", "cl_t_in", "cl_cand", "cl_t_out",
 )
 AUX = {n: i for i, n in enumerate(AUX_NAMES)}
 N_AUX = len(AUX_NAMES)
 (A_INIT, A_DU6, A_ABSF, A_ABSR, A_INTY, A_INTR, A_RREF, A_TSTEER, A_OFFSET, A_REF, A_RER, A_GPS_HAVE,
  A_GPS_X, A_GPS_Y, A_YAW_INIT, A_TICK, A_CTF, A_CTR, A_AMODEL, A_LAST_LAT, A_LAST_LON, A_EROLL,
- A_RESETS, A_ROLL_ATT, A_STEER_PREV, A_STEER_AGE, A_STEER_DIST, A_NU1LP, A_NU2LP) = range(N_AUX)
+ A_RESETS, A_ROLL_ATT, A_STEER_PREV, A_STEER_AGE, A_STEER_DIST, A_NU1LP, A_NU2LP, A_VY_KIN,
+ A_VY_DLP, A_CL_ON, A_CL_GEAR, A_CL_TIN, A_CL_CAND, A_CL_TOUT) = range(N_AUX)
 
 # WGS84 (a physical definition, as firmware_sim/geodesy.py)
 _WGS84_A = 6378137.0
@@ -273,6 +289,54 @@ def _tyre_pair(pv_f, pv_r, ts, lin, cfg, q, u, par, aux, dt, tyre, res):
 
 
 @njit(cache=True)
+def _lateral_velocity_step(x, aux, par, meas, lin, cfg, prof_r, h, v, ok):
+    """Lateral velocity from the accelerometers (config ``lateral_velocity``; module docstring 2e).
+
+    Heading frame H (yaw only), A = H Rx(phi) Ry(-mu). The IMU's specific force f and rates w (A axes)
+    give the H-lateral acceleration of the IMU point P, a_Py = [Rx(phi) Ry(-mu) f]_y (gravity has no
+    H-y part), and so its lateral velocity z by integration in the rotating frame,
+        z' = a_Py - psi' v,   psi' = w_hz + mu' sin(phi)  (w_hz = psi' - mu' sin(phi) for A's pitch rate),
+    and the rear tyre's lateral slip velocity (its material point at the contact: frame A plus the
+    swing-arm's rotation relative to A) by the rigid-body transfer from P to the contact:
+        w_kin = z + off,   off = -w_hz dx_P + w_hx h_P + l_sa u2 sin(phi),
+    dx_P the IMU ahead of the rear axle, h_P the IMU's height above the road (axle height from the
+    rear profile at the camber + the IMU above the axle), l_sa the swing-arm's x length (pivot ahead
+    of the axle; q2 increasing moves the axle down). Checked on simulated laps against the truth's
+    rear slip velocity: 0.02 m/s rms after a 0.3 Hz high-pass (0.06 m/s without the swing-arm term).
+    z drifts (roll error x g, noise) and is anchored to the model's own value with a slow time
+    constant; the model's lateral velocity (u7, u8 across the heading) is corrected by the
+    high-passed difference only, so that at low frequency the model's own force balance (tyre
+    slips) stays in charge and a constant accelerometer error changes nothing."""
+    if not ok or not (meas[M_AX] == meas[M_AX] and meas[M_AY] == meas[M_AY] and meas[M_AZ] == meas[M_AZ]):
+        aux[A_VY_KIN] = np.nan
+        return
+    phi = aux[A_ROLL_ATT] if par[P_VY_ROLLSRC] > 0.5 else x[17]
+    mu = cfg[ctab.C_MU]
+    cphi, sphi = math.cos(phi), math.sin(phi)
+    cmu, smu = math.cos(mu), math.sin(mu)
+    f_hy = cphi * meas[M_AY] - sphi * (smu * meas[M_AX] + cmu * meas[M_AZ])
+    w_hx = cmu * meas[M_WX] - smu * meas[M_WZ]
+    w_hz = sphi * meas[M_WY] + cphi * (smu * meas[M_WX] + cmu * meas[M_WZ])
+    gam = cfg[ctab.C_CAMBER_R]
+    pc = profile_contact(prof_r, gam)
+    h_p = pc[1] * math.cos(gam) - pc[0] * math.sin(gam) + par[P_VY_DZ] * cphi
+    off = -w_hz * par[P_VY_DX] + w_hx * h_p + par[P_VY_SA] * x[2] * sphi
+    vpm = lin[ctab.L_SVR_Y] - off                 # the model's lateral velocity of P
+    if not aux[A_VY_KIN] == aux[A_VY_KIN]:
+        aux[A_VY_KIN] = vpm
+        aux[A_VY_DLP] = 0.0
+    psi_rate = w_hz + lin[ctab.L_MU_RATE] * sphi  # the heading's rate: w_hz = psi' - mu' sin(phi)
+    aux[A_VY_KIN] += h * (f_hy - psi_rate * v)
+    aux[A_VY_KIN] += par[P_VY_ANCHOR] * h * (vpm - aux[A_VY_KIN])
+    d = aux[A_VY_KIN] - vpm
+    aux[A_VY_DLP] += par[P_VY_HP] * h * (d - aux[A_VY_DLP])
+    dv = par[P_VY_GAIN] * (d - aux[A_VY_DLP])
+    c19, s19 = math.cos(x[19]), math.sin(x[19])
+    x[12] -= s19 * dv
+    x[14] += c19 * dv
+
+
+@njit(cache=True)
 def _heading_speeds(x, u_h):
     """u (11) with (u7, u8) turned into the heading frame (the tables' frame)."""
     c, s = math.cos(x[19]), math.sin(x[19])
@@ -347,7 +411,73 @@ def _initialise(x, ts, kfx, kfP, kfP0, kf_last, sc, use, aux, meas, fresh, par, 
     aux[A_STEER_DIST] = 0.0
     aux[A_NU1LP] = 0.0
     aux[A_NU2LP] = 0.0
+    aux[A_VY_KIN] = np.nan
+    aux[A_VY_DLP] = 0.0
+    aux[A_CL_ON] = 0.0
+    aux[A_CL_GEAR] = 0.0
+    aux[A_CL_TIN] = 0.0
+    aux[A_CL_CAND] = 0.0
+    aux[A_CL_TOUT] = 0.0
     aux[A_INIT] = 1.0
+
+
+@njit(cache=True)
+def _clutch_gear(aux, par, misc, rpm_meas, u6, w_meas, n_gears, dt):
+    """Clutch state and engaged gear from the logged engine speed against the model's rear wheel (the log
+    has no clutch channel; the gear channel is the logger's calculated gear from rpm and GPS speed, 6.6.3,
+    which lags a shift and names a gear whenever the free-revving engine passes its ratio).
+
+    e_g = |rpm - 60/(2 pi) N_g w| / max(60/(2 pi) N_g w, 1000) per gear g, the smaller of w = the model's u6
+    and w = the logged rear wheel speed (the model's slip may be off under hard drive; the pulse channel
+    lags a fast change); tol = clutch_tolerance.
+    Engaged in gear g: stays while e_g <= tol; a jump to another gear within tol inside clutch_out_s is a
+    clutchless up-shift (the ignition cut of 7.3.2: the engine is on the next ratio at once); e_g > tol for
+    clutch_out_s -> out (a pulled lever: the engine runs free, blips on a down-shift). Out: engaged again
+    in the best gear once it has matched within tol for clutch_in_s (a blip sweeps through the ratios in
+    a few ms, the released clutch holds the engine on one). Returns (engaged, gear)."""
+    tol = par[P_CLUTCH]
+    best = 0
+    e_best = 1e9
+    for g in range(1, n_gears + 1):
+        rw = RPM_PER_RADPS * misc[10 + g] * u6
+        e = abs(rpm_meas - rw) / max(rw, 1000.0)
+        rw = RPM_PER_RADPS * misc[10 + g] * w_meas
+        e = min(e, abs(rpm_meas - rw) / max(rw, 1000.0))
+        if e < e_best:
+            e_best = e
+            best = g
+    if aux[A_CL_ON] > 0.5:
+        ge = int(aux[A_CL_GEAR])
+        rw = RPM_PER_RADPS * misc[10 + ge] * u6
+        rm = RPM_PER_RADPS * misc[10 + ge] * w_meas
+        if abs(rpm_meas - rw) <= tol * max(rw, 1000.0) or abs(rpm_meas - rm) <= tol * max(rm, 1000.0):
+            aux[A_CL_TOUT] = 0.0
+        else:
+            aux[A_CL_TOUT] += dt
+            if e_best <= tol and best != ge and aux[A_CL_TOUT] <= par[P_CL_OUT] + 0.5 * dt:
+                aux[A_CL_GEAR] = float(best)
+                aux[A_CL_TOUT] = 0.0
+            elif aux[A_CL_TOUT] >= par[P_CL_OUT]:
+                aux[A_CL_ON] = 0.0
+                aux[A_CL_TIN] = 0.0
+                aux[A_CL_CAND] = 0.0
+    if aux[A_CL_ON] < 0.5:
+        if e_best <= tol:
+            if float(best) == aux[A_CL_CAND]:
+                aux[A_CL_TIN] += dt
+            else:
+                aux[A_CL_CAND] = float(best)
+                aux[A_CL_TIN] = dt
+            if aux[A_CL_TIN] >= par[P_CL_IN] - 0.5 * dt:
+                aux[A_CL_ON] = 1.0
+                aux[A_CL_GEAR] = float(best)
+                aux[A_CL_TOUT] = 0.0
+        else:
+            aux[A_CL_TIN] = 0.0
+            aux[A_CL_CAND] = 0.0
+    if aux[A_CL_ON] > 0.5:
+        return True, int(aux[A_CL_GEAR])
+    return False, 0
 
 
 @njit(cache=True)
@@ -383,11 +513,20 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     if gear < 0 or gear > n_gears:
         gear = 0
     rpm_meas = meas[M_RPM] if meas[M_RPM] == meas[M_RPM] else 0.0
-    ratio = misc[10 + gear]
-    engaged = False
-    if gear > 0:
-        rpm_wheel = RPM_PER_RADPS * ratio * x[10]
-        engaged = abs(rpm_meas - rpm_wheel) <= par[P_CLUTCH] * max(rpm_wheel, 1000.0)
+    if par[P_CL_IN] > 0.0:
+        # clutch and gear judged from the engine speed (_clutch_gear); the gear channel only names the
+        # gear while the clutch is out (no drive either way)
+        w_r = meas[M_WR] if meas[M_WR] == meas[M_WR] else x[10]
+        engaged, gear_e = _clutch_gear(aux, par, misc, rpm_meas, x[10], w_r, n_gears, dt * max(n_ticks, 1.0))
+        if engaged:
+            gear = gear_e
+        ratio = misc[10 + gear]
+    else:
+        ratio = misc[10 + gear]
+        engaged = False
+        if gear > 0:
+            rpm_wheel = RPM_PER_RADPS * ratio * x[10]
+            engaged = abs(rpm_meas - rpm_wheel) <= par[P_CLUTCH] * max(rpm_wheel, 1000.0)
     bf = meas[M_BF] if meas[M_BF] == meas[M_BF] else 0.0
     br = meas[M_BR] if meas[M_BR] == meas[M_BR] else 0.0
     drv[0] = thr
@@ -636,6 +775,8 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
     if rr_ok or gy_ok:
         x[17] += par[P_LRQ] * aux[A_EROLL]
         x[16] += par[P_LRU] * aux[A_EROLL]
+    if par[P_VY_ON] > 0.5:
+        _lateral_velocity_step(x, aux, par, meas, lin, cfg, prof_r, dt * nt, v, gy_ok and usable)
 
     # 2d. GPS (optional): antenna point towards the fix, yaw towards the course
     if fresh[M_LAT] and fresh[M_LON] and meas[M_LAT] == meas[M_LAT] and meas[M_LON] == meas[M_LON] \
@@ -1044,9 +1185,14 @@ class ThesisObserver:
             "l_st": (stc.number("torque_integral_nm_per_rad_s", ge=0) * dt
                      if "torque_integral_nm_per_rad_s" in stc else 0.0),
             "st_int_max": stc.number("torque_integral_limit_nm", ge=0) if "torque_integral_limit_nm" in stc else 0.0,
+            # clutch judged from the engine speed with these confirmation times (0 / absent: the
+            # single-tick test on the gear channel of session 1-2)
+            "clutch_in_s": th.number("clutch_engage_s", ge=0) if "clutch_engage_s" in th else 0.0,
+            "clutch_out_s": th.number("clutch_disengage_s", ge=0) if "clutch_disengage_s" in th else 0.0,
             "att_alpha": dt / (th.child("attitude").number("roll_anchor_tau_s", gt=0) + dt),
             "att_max_rate": (th.child("attitude").number("anchor_max_roll_rate_radps", gt=0)
                              if "anchor_max_roll_rate_radps" in th.child("attitude") else math.inf),
+            **self._lateral_velocity_params(th, bike_root, dt),
             "att_max_roll": (math.radians(th.child("attitude").number("anchor_max_roll_deg", gt=0))
                              if "anchor_max_roll_deg" in th.child("attitude") else math.inf),
         }
@@ -1072,6 +1218,24 @@ class ThesisObserver:
         self._multi = (np.ascontiguousarray(Mt), np.ascontiguousarray(pairs), self.tables.JT, self.tables.CT,
                        np.ascontiguousarray(fp[7]))
         self._re0 = (self.bike.front.upright_radius_m, self.bike.rear.upright_radius_m)
+
+    @staticmethod
+    def _lateral_velocity_params(th: ConfigNode, bike_root: ConfigNode, dt: float) -> dict[str, float]:
+        """Kernel parameters of the accelerometer lateral-velocity correction (config
+        ``thesis_observer.lateral_velocity``; absent = off). Geometry from the bike file."""
+        if "lateral_velocity" not in th:
+            return {"vy_on": 0.0}
+        lv = th.child("lateral_velocity")
+        geo = bike_root.child("geometry")
+        imu = geo.array("imu", ndim=1, shape=(3,))
+        axle = geo.array("rear_axle", ndim=1, shape=(2,))
+        pivot = geo.array("swingarm_pivot_P", ndim=1, shape=(2,))
+        return {"vy_on": float(lv.boolean("enabled")), "vy_gain": lv.number("gain_per_tick", ge=0, le=1),
+                "vy_anchor_a": 1.0 / lv.number("anchor_tau_s", gt=0),
+                "vy_hp_a": 1.0 / lv.number("highpass_tau_s", gt=0),
+                "vy_imu_dx": float(imu[0] - axle[0]), "vy_imu_dz": float(imu[2] - axle[1]),
+                "vy_sa_len": float(pivot[0] - axle[0]),
+                "vy_rollsrc": float(lv.boolean("attitude_roll")) if "attitude_roll" in lv else 0.0}
 
     # ------------------------------------------------------------------------------------ state
     def reset(self) -> None:

@@ -72,8 +72,11 @@ def test_estimates_follow_the_prescribed_motion(core, syn):
     # the synthetic inputs (throttle, brakes, strokes) are formulas, not a vehicle's: the model's own
     # acceleration is off by up to ~1 m/s^2 and the wheel-speed filter carries the difference (1.15 m/s
     # since the steer row q11 follows the log's formula steer stroke, 1.44 since the fork row's dynamic
-    # band follows its formula fork stroke to 20 Hz; on simulated laps 0.05 m/s, asserted in the slow test)
-    assert speed_rmse < 1.6, speed_rmse
+    # band follows its formula fork stroke to 20 Hz; 1.48 with the clutch judged from the engine speed;
+    # 1.72 with the accelerometer lateral-velocity correction, because this log's accelerometers are
+    # the point-mass formula (a_y = 0 at atan(v psi'/g)), not those of a bike leaning on its tyre
+    # profiles; on simulated laps 0.03 m/s, asserted in the slow test)
+    assert speed_rmse < 1.9, speed_rmse
     # of a +-0.45 rad/s yaw rate to 54 deg of roll (0.17 since q11 follows the log's formula steer
     # stroke, which is not the steer of its prescribed motion)
     assert yaw_rate_rmse < 0.2, yaw_rate_rmse
@@ -96,6 +99,58 @@ def test_estimates_follow_the_prescribed_motion(core, syn):
     # reversed every 3 s, inputs from formulas) and the model's yaw rate lags it: within 25 %
     slope = np.sum(fy * (m * v[ok] * psi_dot[ok])) / np.sum((m * v[ok] * psi_dot[ok]) ** 2)
     assert abs(slope - 1.0) < 0.25, slope
+
+
+def _rear_slip_velocity(est):
+    return np.tan(est["slip_angle_rear_rad"]) * est["speed_mps"]
+
+
+@pytest.fixture(scope="module")
+def core_no_lv(tmp_path_factory):
+    """The observer with the accelerometer lateral-velocity correction off (the rest as configured)."""
+    import yaml
+    from observer.config import config_path
+    d = yaml.safe_load(Path(config_path("observer.yaml")).read_text())
+    d["thesis_observer"]["lateral_velocity"]["enabled"] = False
+    p = tmp_path_factory.mktemp("nolv") / "observer.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return ThesisObserver(p)
+
+
+def _lv_effect(core, core_no_lv, log, changed):
+    """What the lateral-velocity correction adds to the rear lateral slip velocity's response to a
+    changed log (the accelerometers also move the rider CoM of eq. 4.11, in both cores)."""
+    with_lv = _rear_slip_velocity(core.run_log(changed)) - _rear_slip_velocity(core.run_log(log))
+    without = _rear_slip_velocity(core_no_lv.run_log(changed)) - _rear_slip_velocity(core_no_lv.run_log(log))
+    return with_lv - without
+
+
+def test_lateral_acceleration_pulse_moves_the_lateral_velocity(core, core_no_lv, syn):
+    """Accelerometer lateral-velocity correction: 0.5 m/s^2 more a_y (left) for 0.2 s near upright is
+    0.1 m/s more lateral velocity to the left at the IMU; the model's rear lateral slip velocity takes
+    part of it (per-tick gain, against its own tyre forces: ~0.012 m/s) and lets it go again once the
+    difference has passed the high-pass (0.3 s)."""
+    t = syn.columns["t_s"]
+    t1 = t[0] + 5.9                          # the synthetic roll is near 0 at 6 s
+    d = _lv_effect(core, core_no_lv, syn,
+                   _modified(syn, ay_mps2=lambda tt, x: x + np.where((tt >= t1) & (tt < t1 + 0.2), 0.5, 0.0)))
+    k_end = np.searchsorted(t, t1 + 0.2)
+    assert 0.005 < d[k_end] < 0.1, d[k_end]
+    later = t > t1 + 2.0
+    assert np.max(np.abs(d[later])) < 0.3 * d[k_end], np.max(np.abs(d[later]))
+
+
+def test_constant_lateral_accelerometer_offset_changes_nothing_lasting(core, core_no_lv, syn):
+    """A constant a_y offset (sensor bias; the rider's hang-off as the accelerometer sees it) is taken
+    out by the high-pass of the lateral-velocity correction: after a few time constants it adds
+    nothing to the rear slip velocity."""
+    t = syn.columns["t_s"]
+    t1 = t[0] + 3.0
+    d = np.abs(_lv_effect(core, core_no_lv, syn, _modified(syn, ay_mps2=lambda tt, x: x + np.where(tt >= t1, 0.3, 0.0))))
+    early = (t > t1) & (t < t1 + 0.5)
+    late = t > t1 + 3.0
+    assert np.max(d[early]) > 0.003, np.max(d[early])
+    assert np.median(d[late]) < 0.3 * np.max(d[early]), (np.median(d[late]), np.max(d[early]))
 
 
 def test_steer_follows_the_steering_damper_stroke(core, syn):
@@ -277,7 +332,8 @@ def test_acceptance_on_simulated_laps(tmp_path, seed):
     assert m["slip_angle_front_deg"] <= 0.3 and m["slip_angle_rear_deg"] <= 0.3
     assert m["fy_rear_rel"] <= 0.10
     # no drift: the last lap is no worse than the first by more than the noise
-    laps = res["laps"]
+    # (whole laps only: the log ends a sample or so into the next one)
+    laps = {k: v for k, v in res["laps"].items() if v["n"] > 0.5 * max(w["n"] for w in res["laps"].values())}
     first, last = laps[min(laps)], laps[max(laps)]
     assert last["roll_rad_rmse"] < first["roll_rad_rmse"] + math.radians(0.3)
     assert last["speed_mps_rmse"] < first["speed_mps_rmse"] + 0.1
@@ -287,11 +343,12 @@ def test_acceptance_on_simulated_laps(tmp_path, seed):
     fz_est = (est["fz_front_n"] + est["fz_rear_n"])[idx][keep]
     fz_true = (truth["fz_front_n"] + truth["fz_rear_n"])[keep]
     assert abs(np.mean(fz_est) / np.mean(fz_true) - 1.0) < 0.01
-    # measured on seeds 1-3 (session 2: steer torque state, gated roll anchor, two-band strokes):
-    # Fz front 2.8-2.9 %, rear 4.5-5.5 %, Fy front 10.5 %. Session 1: 4.0-4.3 %, 4.8-5.7 %, 15.8-16.0 %.
-    # What is left of the front Fy error is the total lateral force in transients (front and rear
-    # errors correlate 0.7; the rear slip angle error, i.e. the model's lateral velocity, carries most
-    # of it: nothing measures the lateral velocity), and the rear Fz error is in braking at 2-12 Hz.
-    if not (m["fz_front_rel"] <= 0.05 and m["fz_rear_rel"] <= 0.05 and m["fy_front_rel"] <= 0.10):
-        pytest.xfail(f"issue 7 force targets not met: Fz front {m['fz_front_rel']:.3f}, rear "
-                     f"{m['fz_rear_rel']:.3f}, Fy front {m['fy_front_rel']:.3f} (targets 0.05, 0.05, 0.10)")
+    # measured on seeds 1-3 (session 3: clutch judged from the engine speed, accelerometer lateral
+    # velocity): Fz front 2.4-2.5 %, rear 3.0-3.1 %, Fy front 8.4-8.5 %, Fy rear 5.3-5.4 %, slip angles
+    # 0.087 / 0.155 deg, roll 0.21-0.29 deg, speed 0.026-0.028 m/s. Session 2: Fz front 2.8-2.9 %, rear
+    # 4.5-5.5 %, Fy front 10.5 %; session 1: 4.0-4.3 %, 4.8-5.7 %, 15.8-16.0 %. The rear Fz error was
+    # the down-shift blip driving the rear wheel through a pulled clutch; the front Fy error the
+    # model's lateral velocity in roll-in under braking, which only the accelerometers measure.
+    assert m["fz_front_rel"] <= 0.05
+    assert m["fz_rear_rel"] <= 0.05
+    assert m["fy_front_rel"] <= 0.10

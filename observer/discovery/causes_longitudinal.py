@@ -15,7 +15,12 @@ independent values per second), and scores the held-out laps' residual before an
     road_grade   a_x - dv/dt = s g sin(atan(dz/ds(s_track))) + c0 + c_f fork + c_r rear
                  on the elevation profiles of the track file whose centreline the GPS track lies on
                  (configs/tracks, the road_grade effect's "profile"), the suspension terms (body pitch
-                 over the road) a nuisance fitted in both the before and the after model  -> profile, scale
+                 over the road) a nuisance fitted in both the before and the after model  -> profile, scale;
+                 on every upright sample of the laps above the speed (braking and throttle changes too:
+                 neither the engine map nor the brakes enter; 22 s a lap against the balance's 6 s), with
+                 dv/dt of the balance's GPS-anchored road speed (longitudinal.road_speed)
+A grade that passes its own gate is taken out of the balance residual before aero_drag, headwind and
+mass_offset fit (grade_deceleration): gravity along the road is in dv/dt but not in the drive force.
 
 The three balance causes are alternatives for one residual (group "longitudinal": the larger
 held-out gain is kept). A mass_offset finding also explains fork and rear stroke offsets of the sign
@@ -318,7 +323,7 @@ class RoadGradeBalance(Cause):
         scale = float(c1[0])
         parts, ys = [], []
         for (lc, b, td, y, n), gg in zip(rows, G):
-            m = b.ok & b.held
+            m = b.upright & b.held
             parts.append((y[m] - n[m] @ c0, y[m] - n[m] @ c1[1:] - scale * gg[m], b.block[m]))
             ys.append(y[m])
         eb, ea, blk = _pool(parts)
@@ -354,7 +359,7 @@ def grade_fit(ctx: Context, cfg: LongitudinalSettings) -> dict | None:
         for ch in ("fork_mm", "rear_stroke_mm"):
             if ch in lg.columns:
                 x = lowpass(lg[ch], cfg.residual_lowpass_hz, fs)
-                nuis.append(x - np.mean(x[b.ok]))
+                nuis.append(x - np.mean(x[b.upright]))
         rows.append((lc, b, td, y, np.column_stack(nuis)))
     best = None
     if rows:
@@ -362,7 +367,7 @@ def grade_fit(ctx: Context, cfg: LongitudinalSettings) -> dict | None:
         fs = rows[0][0].fs_hz
         for name in profiles:
             G = [g * np.sin(np.arctan(td[0].with_elevation(name, 1.0).grade(td[1]))) for _, _, td, _, _ in rows]
-            tr = [b.ok & b.train for _, b, _, _, _ in rows]
+            tr = [b.upright & b.train for _, b, _, _, _ in rows]
             N = np.vstack([n[m] for (_, _, _, _, n), m in zip(rows, tr)])
             X = np.column_stack([np.concatenate([gg[m] for gg, m in zip(G, tr)]), N])
             y = np.concatenate([yy[m] for (_, _, _, yy, _), m in zip(rows, tr)])

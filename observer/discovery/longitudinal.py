@@ -212,6 +212,7 @@ class Balance:
     block: np.ndarray
     unit: str
     m: float
+    upright: np.ndarray     # samples for a_x - dv/dt (road grade): upright, above the speed, any drive state
 
 
 def _dilate(mask: np.ndarray, half_s: float, fs: float) -> np.ndarray:
@@ -377,6 +378,9 @@ def balance(lc: LogContext, settings: Settings, cfg: LongitudinalSettings) -> Ba
     else:
         at = [i for i in starts if 0 <= i < lg.n]
         psi0 = float(np.angle(np.mean(np.exp(1j * psi[at])))) if at else float(psi[0])
-    out = Balance(v, a, res, ok, psi, psi0, train, held, block, unit, md.mass_kg)
+    # a_x - dv/dt needs neither the engine map nor the brakes: every upright sample in a lap (braking
+    # included: the GPS-anchored speed has no tyre slip below 1 Hz, the strokes carry the pitch)
+    up = min_duration((v > cfg.min_speed_mps) & upright & (train | held), int(cfg.min_piece_s * fs))
+    out = Balance(v, a, res, ok, psi, psi0, train, held, block, unit, md.mass_kg, up)
     lc.cache["long_balance"] = out
     return out

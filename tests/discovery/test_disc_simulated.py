@@ -90,7 +90,7 @@ def check_finding(f: dict, name: str, planted: float | None = None) -> None:
 NOT_YET: dict[str, str] = {
     # aero_drag and road_grade were here (fresh 2-lap logs: mass_offset 18.6 kg and headwind 7.6 m/s found
     # instead); with the balance's leaned-radius, GPS-anchored speed and loaded torque arms (session 3) they
-    # pass: aero_drag 1.381 (held-out 0.361 -> 0.072 m/s^2), road_grade nutts_8m 0.845 (0.159 -> 0.089)
+    # pass: aero_drag 1.381 (held-out 0.361 -> 0.072 m/s^2), road_grade nutts_8m 0.997 (0.287 -> 0.206)
 }
 
 

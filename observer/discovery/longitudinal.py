@@ -12,6 +12,7 @@ with (SI, x forward along the bike's heading, a = dv/dt > 0 accelerating; ISO 88
     F_drive = eta N_g T_e(rpm, throttle) / R_r            clutch engaged (rpm = N_g omega_r), eta on T_e > 0
               - I_c N_g^2 domega_r/dt / R_r               crank inertia reflected to the wheel (4.5.3)
     F_brake = k_f p_f / R_f + k_r p_r / R_r               torque = constant x pressure (6.6.10)
+    R_f, R_r = R0 - Fz / C_z                              the loaded radius is Fx's lever arm (torque_arms_m)
     F_aero  = 1/2 rho CdA v_air |v_air|                   eq. 4.5, v_air = v + w cos(psi - psi_w)
     F_r     = c1 v + c0                                   eq. 4.7 (mechanical drag)
     F_wi    = -(I_f/R_f^2 + I_r/R_r^2) a_cd(v)            the wheel-inertia share of the coast-down drag
@@ -34,9 +35,10 @@ is zero on a flat road for the nominal bike. An extension adds a term linear in 
 Samples used: speed above a minimum, nearly upright (|v x GPS course rate| small, so the rolling radius
 and the tyre drag are the straight-running ones), brakes off and throttle steady with margins (the
 engine map is quasi-static; the 1 Hz low-pass of the residual must not smear a braking transient into
-the drive samples), clutch engaged or throttle closed, away from gear changes. All of it is from the
-log: speed from the pulse-compensated front wheel (free rolling under drive), heading from the GPS
-course, gear and rpm from the logger.
+the drive samples), clutch engaged or throttle closed, away from gear changes (the road grade's a_x -
+dv/dt needs only upright: Balance.upright). All of it is from the log: speed from the pulse-compensated
+front wheel on its leaned radius, anchored to the GPS Doppler speed below 1 Hz (road_speed), heading
+from the GPS course, gear and rpm from the logger.
 
 Training / held-out: whole laps. A log whose last lap is not closed (the usual 2-lap log ends just
 before the line) has only one complete lap, so the discovery context cuts it into time pieces; the

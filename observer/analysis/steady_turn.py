@@ -322,9 +322,10 @@ ATTRIBUTION_CASES = {
 def torque_attribution(bike_path=None, speed_mps: float = 20.0, roll_deg: float = 45.0,
                        tyre_moment: str = "mf62") -> dict:
     """The steady steering torque with the front tyre's two width effects scaled (ATTRIBUTION_CASES): the
-    pneumatic-trail moment (MF 6.2 QDZ1, QDZ2: Mz = -t Fy of the slip part) and the tread width (contact
-    migration, profile y(gamma) coefficients b1-b3 of the front). Each case is its own steady turn (the
-    slip angles re-balance). Returns {case: {steer_torque_nm, steer_deg, alpha_front_mrad}}."""
+    pneumatic-trail moment (MF 6.2 QDZ1, QDZ2 scale the trail t: Mz = -t Fy'(gamma = 0) with tyre_moment
+    "mf62", -t Fy with "thesis_trail_point") and the tread width (contact migration, profile y(gamma)
+    coefficients b1-b3 of the front). Each case is its own steady turn (the slip angles re-balance).
+    Returns {case: {steer_torque_nm, steer_deg, alpha_front_mrad}}."""
     from observer.analysis.ride import Bike
     from observer.model.params import PI
     from observer.tyre.mf62_scalar import I_QDZ1, I_QDZ2

@@ -129,20 +129,26 @@ thesis_observer:
   bike: bikes/cbr600rr.yaml      # the model's parameter set (relative to configs/)
   # Below this speed slips and wheel-to-road ratios are held at their low-speed forms (tyre_law V_MIN).
   min_speed_mps: 0.5
-  # Clutch judged engaged when the logged rpm is within this fraction of u6 x overall ratio (the
-  # gear assistant's own tolerance is 6 %, configs/sensors.yaml; pulse-timed rpm at 800 Hz, 12 teeth,
-  # adds a few %): 0.12. Otherwise the engine runs free at the logged rpm and no drive reaches the wheel.
+  # Clutch and gear (the log has no clutch channel): thesis_observer._clutch_gear compares the logged
+  # rpm with u6 x each gear's overall ratio (model u6 and the logged rear wheel speed; while braking,
+  # brake pressure above clutch_braking_bar, the logged wheel only). Engaged in the gear that matches
+  # within clutch_tolerance; out after the engaged gear's ratio has been left for clutch_disengage_s;
+  # in again after one gear has matched for clutch_engage_s. Out: the engine runs free at the logged
+  # rpm and no drive reaches the wheel.
+  # Session 3 (A7): the single-tick 12 % test on the logged (calculated, 6.6.3) gear let the model drive
+  # the rear wheel with the down-shift blip (30 % throttle with the clutch pulled): up to +1000 N Fx and
+  # +-400 N Fz rear; those windows (6 % of the time) held 75-83 % of the Fz rear MSE on seeds 1-3.
+  # 0.03: with the clutch in, |e| of the matching gear is < 0.005 for 90 % and < 0.023 for 99.9 % of the
+  # time (slip and pulse timing); 0.01 s rides over the pulse-timed rpm's transitional value at a
+  # clutchless up-shift; 0.04 s is longer than a blip takes to sweep a +-3 % band (~15 ms).
+  # clutch_braking_bar 1.0: the brake sensors' zero is clean (0-100 bar, 16 bit, 6.6.10); the rider
+  # down-shifts only while braking (firmware_sim Shifter). Without it (model u6 always counted) the
+  # engaged model's u6 followed the free engine: 2.88 / 2.94 % instead of 2.49 / 2.56 % below.
+  # Seeds 1-3 (3 laps): Fz rear 4.94 / 5.49 -> 2.49 / 2.56 % (mean / worst), speed 0.051 -> 0.026 m/s.
   clutch_tolerance: 0.03
-  # Clutch judgment (thesis_observer._clutch_gear): out after the engine speed has left the engaged
-  # gear's ratio for clutch_disengage_s, in again once one gear's ratio has held for clutch_engage_s;
-  # the gear is the one that matches. Session 3 (A7): with the single-tick 12 % test on the gear
-  # channel the model drove the rear wheel with the down-shift blip (30 % throttle, clutch pulled):
-  # +1000 N Fx and +-400 N Fz rear, 78-83 % of the Fz rear MSE on seeds 1-3 in 6 % of the time.
-  # 0.03: engaged |e| is < 0.005 for 90 % and < 0.025 for 99.9 % of the time (slip and pulse timing);
-  # 0.01 s rides over the pulse-timed rpm's transitional value at a clutchless up-shift; 0.04 s is
-  # longer than a blip takes to sweep a +-3 % band (~15 ms). Seeds 1-3: Fz rear 4.94 -> 2.5 %.
   clutch_engage_s: 0.04
   clutch_disengage_s: 0.01
+  clutch_braking_bar: 1.0
   # A lost tick repeats the prediction; more than this many at once (a long bus dropout) are not
   # caught up, the model just continues (0.1 s).
   max_catch_up_ticks: 80
@@ -271,7 +277,7 @@ thesis_observer:
     # (observer's own roll, pitch and rates): the kinematic rear slip velocity against the truth's after
     # a 0.3 Hz high-pass 0.024 m/s rms, the model's 0.062 (1 Hz: 0.016 against 0.048); the heading's
     # rate must include the frame pitch rate (psi' = w_hz + mu' sin(phi); with w_hz alone: 0.12).
-    # Seeds 1-3, 3 laps (with the clutch judgment above), worst seed, gain / taus:
+    # Seeds 1-3, 3 laps (with the clutch judgment above, before clutch_braking_bar), worst seed, gain / taus:
     #   off               Fy front 10.5 %, Fy rear 6.7 %, slip rear 0.191 deg, roll 0.28, Fz rear 2.9 %
     #   0.03 / 0.3 s      8.5 %, 5.4 %, 0.154 deg, 0.29 deg, 3.1 %
     #   0.03 / 0.5 s      8.1 %, 5.0 %, 0.150 deg, 0.31 deg, 3.2 %
@@ -279,6 +285,7 @@ thesis_observer:
     #   0.05 / 0.5 s      7.6 %, 4.7 %, 0.140 deg, 0.34 deg, 3.3 %
     #   0.08 / 0.3 s      7.3 %, 4.7 %, 0.137 deg, 0.35 deg, 3.3 %
     #   0.2 / 1 s         14 % (too stiff: the model's lateral velocity then follows the drift)
+    # With clutch_braking_bar: 0.03 / 0.3 s Fy front 8.6 %, Fz rear 2.7 %; 0.04 / 0.3 s 8.3 %, 2.8 %.
     # 0.03 / 0.3 s: on the fast tests' synthetic log (accelerometers of a point-mass lean, not of a bike
     # on its tyre profiles) the larger gains move the model's mean tyre load by 9-11 %.
     # attitude_roll: true would take the attitude filter's roll for the gravity projection (same

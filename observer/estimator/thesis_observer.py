@@ -161,7 +161,7 @@ PAR_NAMES: tuple[str, ...] = (
     "steer_max", "speed_max", "z0_f", "z0_r", "gps_latency", "att_alpha", "l_sq", "l_su", "k_steer_t",
     "l_sv", "l_st", "st_int_max", "att_max_rate", "att_max_roll", "l1f_hp", "l2f_hp", "l1r_hp", "l2r_hp",
     "nu_lp_alpha", "vy_on", "vy_gain", "vy_anchor_a", "vy_hp_a", "vy_imu_dx", "vy_imu_dz", "vy_sa_len",
-    "clutch_in_s", "clutch_out_s", "vy_rollsrc",
+    "clutch_in_s", "clutch_out_s", "vy_rollsrc", "clutch_brake_bar",
 )
 PAR = {n: i for i, n in enumerate(PAR_NAMES)}
 N_PAR = len(PAR_NAMES)
@@ -173,7 +173,7 @@ N_PAR = len(PAR_NAMES)
  P_FVMAX, P_LW, P_LPSI, P_LRQ, P_LRU, P_SUR_GEOM, P_ROLL_MAX, P_STEER_MAX,
  P_SPEED_MAX, P_Z0F, P_Z0R, P_GPS_LAT, P_ATT_ALPHA, P_LSQ, P_LSU, P_KSTT, P_LSV, P_LST, P_STIMAX, P_ATT_RATE,
  P_ATT_ROLL, P_L1F_HP, P_L2F_HP, P_L1R_HP, P_L2R_HP, P_NULP, P_VY_ON, P_VY_GAIN, P_VY_ANCHOR, P_VY_HP,
- P_VY_DX, P_VY_DZ, P_VY_SA, P_CL_IN, P_CL_OUT, P_VY_ROLLSRC) = range(N_PAR)
+ P_VY_DX, P_VY_DZ, P_VY_SA, P_CL_IN, P_CL_OUT, P_VY_ROLLSRC, P_CL_BRAKE) = range(N_PAR)
 
 # Auxiliary state.
 AUX_NAMES: tuple[str, ...] = (
@@ -422,14 +422,17 @@ def _initialise(x, ts, kfx, kfP, kfP0, kf_last, sc, use, aux, meas, fresh, par, 
 
 
 @njit(cache=True)
-def _clutch_gear(aux, par, misc, rpm_meas, u6, w_meas, n_gears, dt):
+def _clutch_gear(aux, par, misc, rpm_meas, u6, w_meas, braking, n_gears, dt):
     """Clutch state and engaged gear from the logged engine speed against the model's rear wheel (the log
     has no clutch channel; the gear channel is the logger's calculated gear from rpm and GPS speed, 6.6.3,
     which lags a shift and names a gear whenever the free-revving engine passes its ratio).
 
     e_g = |rpm - 60/(2 pi) N_g w| / max(60/(2 pi) N_g w, 1000) per gear g, the smaller of w = the model's u6
     and w = the logged rear wheel speed (the model's slip may be off under hard drive; the pulse channel
-    lags a fast change); tol = clutch_tolerance.
+    lags a fast spin-up); tol = clutch_tolerance. While braking (``braking``: a brake pressure above
+    clutch_braking_bar) only the logged wheel holds an engaged clutch in: there the clutch is pulled for
+    a down-shift, and the engaged model's u6 follows the free engine (its deceleration, then the blip,
+    through the engine torque and the reflected crank inertia), so the model's own u6 would keep it in.
     Engaged in gear g: stays while e_g <= tol; a jump to another gear within tol inside clutch_out_s is a
     clutchless up-shift (the ignition cut of 7.3.2: the engine is on the next ratio at once); e_g > tol for
     clutch_out_s -> out (a pulled lever: the engine runs free, blips on a down-shift). Out: engaged again
@@ -450,7 +453,9 @@ def _clutch_gear(aux, par, misc, rpm_meas, u6, w_meas, n_gears, dt):
         ge = int(aux[A_CL_GEAR])
         rw = RPM_PER_RADPS * misc[10 + ge] * u6
         rm = RPM_PER_RADPS * misc[10 + ge] * w_meas
-        if abs(rpm_meas - rw) <= tol * max(rw, 1000.0) or abs(rpm_meas - rm) <= tol * max(rm, 1000.0):
+        # while braking only the logged wheel counts (docstring: the model's u6 follows a free engine)
+        hold_m = abs(rpm_meas - rw) <= tol * max(rw, 1000.0) and not braking
+        if abs(rpm_meas - rm) <= tol * max(rm, 1000.0) or hold_m:
             aux[A_CL_TOUT] = 0.0
         else:
             aux[A_CL_TOUT] += dt
@@ -517,7 +522,9 @@ def thesis_step(x, ts, kfx, kfP, kfP0, kf_rej, kf_last, kf_out, sc, use, aux, me
         # clutch and gear judged from the engine speed (_clutch_gear); the gear channel only names the
         # gear while the clutch is out (no drive either way)
         w_r = meas[M_WR] if meas[M_WR] == meas[M_WR] else x[10]
-        engaged, gear_e = _clutch_gear(aux, par, misc, rpm_meas, x[10], w_r, n_gears, dt * max(n_ticks, 1.0))
+        braking = meas[M_BF] > par[P_CL_BRAKE] or meas[M_BR] > par[P_CL_BRAKE]
+        engaged, gear_e = _clutch_gear(aux, par, misc, rpm_meas, x[10], w_r, braking, n_gears,
+                                       dt * max(n_ticks, 1.0))
         if engaged:
             gear = gear_e
         ratio = misc[10 + gear]
@@ -1189,6 +1196,7 @@ class ThesisObserver:
             # single-tick test on the gear channel of session 1-2)
             "clutch_in_s": th.number("clutch_engage_s", ge=0) if "clutch_engage_s" in th else 0.0,
             "clutch_out_s": th.number("clutch_disengage_s", ge=0) if "clutch_disengage_s" in th else 0.0,
+            "clutch_brake_bar": th.number("clutch_braking_bar", ge=0) if "clutch_braking_bar" in th else math.inf,
             "att_alpha": dt / (th.child("attitude").number("roll_anchor_tau_s", gt=0) + dt),
             "att_max_rate": (th.child("attitude").number("anchor_max_roll_rate_radps", gt=0)
                              if "anchor_max_roll_rate_radps" in th.child("attitude") else math.inf),

@@ -153,6 +153,19 @@ def test_constant_lateral_accelerometer_offset_changes_nothing_lasting(core, cor
     assert np.median(d[late]) < 0.3 * np.max(d[early]), (np.median(d[late]), np.max(d[early]))
 
 
+def test_unusable_accelerometers_leave_the_lateral_velocity_to_the_model(core, core_no_lv, syn):
+    """Accelerometers judged unusable (4.6: engine vibration, here a 3 m/s^2 line at 60 Hz on a_y from
+    the start) switch the lateral-velocity correction off: the estimates are those of the observer
+    without it (which falls back to the surrogate for the rider CoM in the same way)."""
+    shaken = _modified(syn, ay_mps2=lambda tt, x: x + 3.0 * np.sin(2 * np.pi * 60.0 * tt))
+    a = core.run_log(shaken)
+    b = core_no_lv.run_log(shaken)
+    ok = a["t_s"] > a["t_s"][0] + 2.0
+    assert np.max(a["accel_usable"][ok]) == 0.0
+    for q in ("fy_front_n", "fy_rear_n", "slip_angle_rear_rad", "roll_rad", "speed_mps"):
+        np.testing.assert_array_equal(a[q], b[q])
+
+
 def test_steer_follows_the_steering_damper_stroke(core, syn):
     """Row q11: a steer-stroke reading 0.65 mm longer (~0.01 rad more steer left, 6.6.9 geometry)
     moves the model's steer by about half of that: the soft correction (8 Hz, kept below the wobble)
@@ -344,8 +357,8 @@ def test_acceptance_on_simulated_laps(tmp_path, seed):
     fz_true = (truth["fz_front_n"] + truth["fz_rear_n"])[keep]
     assert abs(np.mean(fz_est) / np.mean(fz_true) - 1.0) < 0.01
     # measured on seeds 1-3 (session 3: clutch judged from the engine speed, accelerometer lateral
-    # velocity): Fz front 2.4-2.5 %, rear 3.0-3.1 %, Fy front 8.4-8.5 %, Fy rear 5.3-5.4 %, slip angles
-    # 0.087 / 0.155 deg, roll 0.21-0.29 deg, speed 0.026-0.028 m/s. Session 2: Fz front 2.8-2.9 %, rear
+    # velocity): Fz front 2.4 %, rear 2.6-2.7 %, Fy front 8.5-8.6 %, Fy rear 5.2-5.3 %, slip angles
+    # 0.087 / 0.155 deg, roll 0.22-0.29 deg, speed 0.024 m/s. Session 2: Fz front 2.8-2.9 %, rear
     # 4.5-5.5 %, Fy front 10.5 %; session 1: 4.0-4.3 %, 4.8-5.7 %, 15.8-16.0 %. The rear Fz error was
     # the down-shift blip driving the rear wheel through a pulled clutch; the front Fy error the
     # model's lateral velocity in roll-in under braking, which only the accelerometers measure.

@@ -52,3 +52,11 @@ tyre_lateral_grip:
   tol: 0.01                           # bracket width at the end (scale units); 0.25 |s - 1| is the tolerance asked
   passes: 10                          # golden-section iterations per wheel (0.4 -> 0.01 needs 8)
   practical: 0.05                     # |scale - 1| worth reporting (clean laps: minimum within 0.05 of 1)
+  # samples in the error: cornering only (|observer roll| above this), where lateral grip acts; 0 = whole laps
+  # (then a front brake_gain 0.9 log also gave a significant front grip 0.925 as its second finding: braking
+  # zones' fork and pitch errors, which a grip scale partly absorbs)
+  min_abs_roll_rad: 0.3
+  # a grip scale must also lower the held-out cornering error by this fraction: a front brake_gain 0.9 log
+  # (2-lap seed 5) fits front grip 0.945 with -4.3 % (trail braking's fork and pitch errors); the planted front
+  # grip 0.9 gives -28 %
+  min_heldout_gain: 0.10

@@ -91,6 +91,8 @@ class GripSettings:
     tol: float
     passes: int
     practical: float                            # |scale - 1| worth reporting
+    min_abs_roll_rad: float                     # samples used: cornering, |observer roll| above this
+    min_heldout_gain: float                     # relative held-out RMS drop needed to call the size practical
 
 
 @lru_cache(maxsize=4)
@@ -139,7 +141,8 @@ def load_grip_settings(path: str | None = None) -> GripSettings:
     if not chans:
         raise ch.error("channels", "at least one channel: weight")
     return GripSettings(chans, g.number("lo", gt=0, lt=1), g.number("tol", gt=0), g.integer("passes", ge=1),
-                        g.number("practical", gt=0))
+                        g.number("practical", gt=0), g.number("min_abs_roll_rad", ge=0),
+                        g.number("min_heldout_gain", ge=0, lt=1))
 
 
 def _profile_yz(coeffs: np.ndarray, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -299,7 +302,9 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
     with nu_c(s) the observer's innovation (or prediction error) of channel c when that tyre's lateral force is
     scaled by s (observer_provider rerun, the simulator's definition). The wheel with the lower J is named; its
     held-out errors before/after are each channel's held-out innovations divided by its nominal held-out RMS and
-    weighted by sqrt(w_c) (so the pooled RMS is the same weighted, normalised error as J)."""
+    weighted by sqrt(w_c) (so the pooled RMS is the same weighted, normalised error as J). Samples: cornering
+    (|observer roll| > min_abs_roll_rad). Practical: |s - 1| >= practical and the held-out RMS drops by at least
+    min_heldout_gain (a wrong brake gain leaves a small grip "gain" in trail braking, lateral.yaml)."""
     from observer.discovery.fitting import golden_section
     gs = load_grip_settings(settings_path)
     lcs = [lc for lc in ctx.logs if lc.innovations is not None and lc.innovations.rerun is not None]
@@ -314,7 +319,14 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
         v = v[np.isfinite(v)]
         return float(np.mean(v * v)) if len(v) else np.nan
 
-    norm = {(lc.index, c, a): ms(lc.innovations.nu[c], getattr(lc, a)) for lc in lcs for c, _ in chans
+    def corner(lc):
+        roll = lc.innovations.estimates.get("roll_rad")
+        if roll is None or gs.min_abs_roll_rad <= 0:
+            return np.ones(lc.log.n, bool)
+        return np.abs(np.nan_to_num(np.asarray(roll, float))) > gs.min_abs_roll_rad
+
+    mask = {(lc.index, a): getattr(lc, a) & corner(lc) for lc in lcs for a in ("train", "held")}
+    norm = {(lc.index, c, a): ms(lc.innovations.nu[c], mask[(lc.index, a)]) for lc in lcs for c, _ in chans
             for a in ("train", "held")}
     fits = {}
     for wheel in ("front", "rear"):
@@ -332,7 +344,7 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
                 for c, w in chans:
                     n = norm[(lc.index, c, "train")]
                     if n > 0:
-                        tot += w * ms(inn.nu[c], lc.train) / n
+                        tot += w * ms(inn.nu[c], mask[(lc.index, "train")]) / n
             return tot
 
         res = golden_section(cost, gs.lo, 1.0, tol=gs.tol, passes=gs.passes)
@@ -343,7 +355,7 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
     other = "rear" if wheel == "front" else "front"
     parts = []
     for lc, inn in best:
-        m = lc.held
+        m = mask[(lc.index, "held")]
         for c, w in chans:
             n = norm[(lc.index, c, "held")]
             if not n > 0:
@@ -351,11 +363,13 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
             k = np.sqrt(w / n)
             parts.append((k * lc.innovations.nu[c][m], k * inn.nu[c][m], lc.block[m]))
     eb, ea, blk = _pool(parts)
+    gain = 1.0 - float(np.sqrt(np.mean(ea ** 2)) / np.sqrt(np.mean(eb ** 2))) if len(eb) else 0.0
     ev = (f"5.4.1 golden-section refit on the observer: {wheel} tyre lateral force x {s:.3f} "
           f"({res.evaluations} model runs) lowers the weighted training error "
           f"({', '.join(f'{c} {w:g}' for c, w in chans)}; each normalised by its nominal RMS) {j1:.2f} -> {j:.2f}; "
-          f"{other} tyre best at x {fits[other][0]:.3f} ({fits[other][1]:.2f}); searched as a loss (lo..1): a loss of "
+          f"{other} tyre best at x {fits[other][0]:.3f} ({fits[other][1]:.2f}); held-out error -{100 * gain:.1f} %; searched as a loss (lo..1): a loss of "
           f"one tyre and a gain of the other are not separable on lap data")
     return [Candidate("tyre_lateral_grip", {"wheel": wheel, "scale": s}, ev, [c for c, _ in chans],
-                      float(j1 - j), abs(s - 1.0) >= gs.practical, eb, ea, blk, group="tyre_lateral_grip",
+                      float(j1 - j), abs(s - 1.0) >= gs.practical and gain >= gs.min_heldout_gain, eb, ea, blk,
+                      group="tyre_lateral_grip",
                       unit="normalised", y_meas=None)]

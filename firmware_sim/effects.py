@@ -167,10 +167,14 @@ CATALOGUE: dict[str, EffectSpec] = {s.name: s for s in (
                "cornering stiffness LKY and camber stiffness LKYC x scale; the camber shift PVY3, PVY4 / scale "
                "because MF 6.2 4.E28 carries LKYC x LMUY): same shape, same slip at the peak",
                (Param("wheel", "-", "rear", "tyre", choices=_WHEEL),
-                # 0.7: a cold or part-worn tyre; the lap rider feels slides (control.GripFeel) but below
-                # ~0.7 the front lets go in the 17 m hairpin without a warning slide he could react to
+                # 0.8 .. 1.3 (session 3, Fy x s definition; every end rides 2 laps at seeds 5 and 6): at 0.7 the
+                # front lets go in the 17 m hairpin at 59 deg of lean (seed 5: front slip 20 deg at 431 m) before
+                # the lap rider feels a warning slide (control.GripFeel); rear 0.75 slid the rear out in the
+                # first bend (seed 6, 261 m); above 1.3 a grippier front lets him carry more lean and brake
+                # harder than it can hold: 1.4 slid the front at 53 deg (seed 5), 1.5 stood the bike on its
+                # front wheel at 307 m (seed 6)
                 Param("scale", "-", 0.9, "multiplier on the tyre's lateral force (friction, slip and camber "
-                      "stiffness)", 0.7, 1.5)),
+                      "stiffness)", 0.8, 1.3)),
                revision=2),
     EffectSpec("mass_offset", "plant", "extra mass on the main frame (fuel, ballast, a heavier rider)",
                # -30 kg: a light rider, no fuel; +40 kg: a heavy rider and a full tank. A 100 kg pillion

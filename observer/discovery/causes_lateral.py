@@ -348,7 +348,8 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
             return tot
 
         res = golden_section(cost, gs.lo, 1.0, tol=gs.tol, passes=gs.passes)
-        fits[wheel] = (float(res.x), float(res.fx), run(float(res.x)), res)
+        x, fx = _parabolic_step(res.history, float(res.x), float(res.fx), cost)
+        fits[wheel] = (x, fx, run(x), res)
     j1 = sum(w for _, w in chans) * len(lcs)                 # J(1) by construction
     wheel = min(fits, key=lambda k: fits[k][1])
     s, j, best, res = fits[wheel]
@@ -373,3 +374,24 @@ def tyre_grip_candidates(ctx: Context, settings_path: str | None = None) -> list
                       float(j1 - j), abs(s - 1.0) >= gs.practical and gain >= gs.min_heldout_gain, eb, ea, blk,
                       group="tyre_lateral_grip",
                       unit="normalised", y_meas=None)]
+
+
+def _parabolic_step(history: list[tuple[float, float]], x: float, fx: float, f) -> tuple[float, float]:
+    """One parabolic-interpolation step (Brent's final step) through the best point and its two evaluated
+    neighbours: refines the golden section's bracket-quantised minimum; kept only where it lowers f."""
+    pts = sorted(set(history))
+    xs = [p[0] for p in pts]
+    if x not in xs:
+        return x, fx
+    i = xs.index(x)
+    if i == 0 or i == len(pts) - 1:
+        return x, fx
+    (a, fa), (b, fb), (c, fc) = pts[i - 1], pts[i], pts[i + 1]
+    den = (b - a) * (fb - fc) - (b - c) * (fb - fa)
+    if den == 0:
+        return x, fx
+    u = b - 0.5 * ((b - a) ** 2 * (fb - fc) - (b - c) ** 2 * (fb - fa)) / den
+    if not a < u < c:
+        return x, fx
+    fu = float(f(u))
+    return (float(u), fu) if fu < fx else (x, fx)

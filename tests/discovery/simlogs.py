@@ -91,10 +91,13 @@ def _diagnose(spec: SimSpec, root: Path) -> dict:
 
 
 def _code_stamp() -> str:
-    """Modification times of the discovery code and its config: a cached diagnosis is redone when they change."""
+    """Modification times of the discovery code, the observer it runs (observer/estimator, its config) and
+    their configs: a cached diagnosis is redone when any of them changes."""
     import observer.discovery.pipeline as d
     here = Path(d.__file__).parent
-    files = sorted(here.glob("*.py")) + sorted((here.parents[1] / "configs" / "discovery").glob("*.yaml"))
+    root = here.parents[1]
+    files = (sorted(here.glob("*.py")) + sorted((here.parent / "estimator").glob("*.py"))
+             + sorted((root / "configs" / "discovery").glob("*.yaml")) + [root / "configs" / "observer.yaml"])
     return str(max(int(f.stat().st_mtime) for f in files))
 
 

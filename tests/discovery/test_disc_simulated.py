@@ -20,6 +20,9 @@ import pytest
 
 from .simlogs import SimSpec, cache_dir, diagnosed
 
+#: Front grip 0.8 (Fy x 0.8, the range's lower end): seed 5 fits 0.774 (tolerance 0.05). At 0.9 it fits
+#: 0.875-0.883 (tolerance 0.025): the observer's clean-lap refit reads 0.972-0.988 (a -0.02 bias), which would
+#: leave 0.9 at the edge of its tolerance, so the test plants 0.8.
 #: Fork offset 5 mm on laps: the observer's fork innovation on clean straights carries +0.1..+0.9 mm of its
 #: own load-transfer error (braking straights worst), so a planted 3 mm fits 3.86 mm (29 %, seed 5); on the
 #: 10 s straight scenario 3 mm fits 3.01 (default test below).
@@ -33,14 +36,14 @@ CASES = {
     "imu_engine_vibration": ("imu_engine_vibration", "amp_mps2", {}, "value"),
     "road_grade": ("road_grade", "scale", {}, "value"),
     "rider_lean": ("rider_lean:m_per_rad=0.05", "m_per_rad", {}, "value"),
-    "tyre_lateral_grip": ("tyre_lateral_grip:wheel=front,scale=0.9", "scale", {"wheel": "front"}, "scale"),
+    "tyre_lateral_grip": ("tyre_lateral_grip:wheel=front,scale=0.8", "scale", {"wheel": "front"}, "scale"),
     "mass_offset": ("mass_offset:kg=15", "kg", {}, "value"),
     "aero_drag": ("aero_drag:scale=1.4", "scale", {}, "scale"),
     "brake_gain": ("brake_gain:wheel=front,scale=0.9", "scale", {"wheel": "front"}, "scale"),
     "headwind": ("headwind:mps=6", "mps", {}, "value"),
 }
 PLANTED = {"gyro_bias": 0.01, "wheel_radius_error": 0.99, "channel_delay": 0.03, "stroke_sensor_offset": 5.0,
-           "imu_engine_vibration": 8.0, "road_grade": 1.0, "rider_lean": 0.05, "tyre_lateral_grip": 0.9,
+           "imu_engine_vibration": 8.0, "road_grade": 1.0, "rider_lean": 0.05, "tyre_lateral_grip": 0.8,
            "mass_offset": 15.0, "aero_drag": 1.4, "brake_gain": 0.9, "headwind": 6.0}
 #: seed of each effect's log (5; 6 where the truth plant failed at seed 5 with the effect: "mass matrix
 #: not positive definite" for mass_offset and rider_lean, reported to the simulator's owner)

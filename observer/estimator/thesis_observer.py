@@ -189,6 +189,13 @@ N_AUX = len(AUX_NAMES)
  A_RESETS, A_ROLL_ATT, A_STEER_PREV, A_STEER_AGE, A_STEER_DIST, A_NU1LP, A_NU2LP, A_VY_KIN,
  A_VY_DLP, A_CL_ON, A_CL_GEAR, A_CL_TIN, A_CL_CAND, A_CL_TOUT) = range(N_AUX)
 
+# Auxiliary entries a (re)initialisation clears; the others (tick and reset counters, rolling radii, GPS
+# point, contact-table indices) carry over.
+_AUX_ZERO_ON_INIT = (A_DU6, A_ABSF, A_ABSR, A_INTY, A_INTR, A_TSTEER, A_OFFSET, A_GPS_HAVE, A_YAW_INIT,
+                     A_AMODEL, A_EROLL, A_STEER_AGE, A_STEER_DIST, A_NU1LP, A_NU2LP, A_VY_DLP, A_CL_ON,
+                     A_CL_GEAR, A_CL_TIN, A_CL_CAND, A_CL_TOUT)
+_AUX_NAN_ON_INIT = (A_LAST_LAT, A_LAST_LON, A_STEER_PREV, A_VY_KIN)    # "no previous value"
+
 # WGS84 (a physical definition, as firmware_sim/geodesy.py)
 _WGS84_A = 6378137.0
 _WGS84_E2 = (1.0 / 298.257223563) * (2.0 - 1.0 / 298.257223563)
@@ -391,33 +398,12 @@ def _initialise(x, ts, kfx, kfP, kfP0, kf_last, sc, use, aux, meas, fresh, par, 
     sc[1] = 0.0
     for k in range(use.shape[0]):
         use[k] = 0.0
-    aux[A_DU6] = 0.0
-    aux[A_ABSF] = 0.0
-    aux[A_ABSR] = 0.0
-    aux[A_INTY] = 0.0
-    aux[A_INTR] = 0.0
+    for k in _AUX_ZERO_ON_INIT:
+        aux[k] = 0.0
+    for k in _AUX_NAN_ON_INIT:
+        aux[k] = np.nan
     aux[A_RREF] = x[17]
-    aux[A_TSTEER] = 0.0
-    aux[A_OFFSET] = 0.0
-    aux[A_GPS_HAVE] = 0.0
-    aux[A_YAW_INIT] = 0.0
-    aux[A_AMODEL] = 0.0
-    aux[A_LAST_LAT] = np.nan
-    aux[A_LAST_LON] = np.nan
-    aux[A_EROLL] = 0.0
     aux[A_ROLL_ATT] = x[17]
-    aux[A_STEER_PREV] = np.nan
-    aux[A_STEER_AGE] = 0.0
-    aux[A_STEER_DIST] = 0.0
-    aux[A_NU1LP] = 0.0
-    aux[A_NU2LP] = 0.0
-    aux[A_VY_KIN] = np.nan
-    aux[A_VY_DLP] = 0.0
-    aux[A_CL_ON] = 0.0
-    aux[A_CL_GEAR] = 0.0
-    aux[A_CL_TIN] = 0.0
-    aux[A_CL_CAND] = 0.0
-    aux[A_CL_TOUT] = 0.0
     aux[A_INIT] = 1.0
 
 

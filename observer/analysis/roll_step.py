@@ -24,6 +24,7 @@ right-hand turn it is negative, towards the centre).
 """
 from __future__ import annotations
 
+from observer.model.tyre_law import TYRE_MOMENTS
 import json
 import math
 from pathlib import Path
@@ -145,7 +146,7 @@ def register(sub) -> None:
     p.add_argument("--bike", default=None, help="bike YAML (default configs/bikes/cbr600rr.yaml)")
     p.add_argument("--duration", type=float, default=10.0, help="s (the thesis read the radius after 10 s)")
     p.add_argument("--rate-hz", type=float, default=800.0, help="reference path RK4 rate")
-    p.add_argument("--tyre-moment", choices=("mf62", "thesis_trail_point"), default="mf62",
+    p.add_argument("--tyre-moment", choices=TYRE_MOMENTS, default="mf62",
                    help="MF 6.2's Mz (default, the truth plant's) or the thesis's total Fy at the "
                         "pneumatic-trail point (5.2.10); --vehicle-check needs mf62 (the kernel's)")
     p.add_argument("--vehicle-check", action="store_true",

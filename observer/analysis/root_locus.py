@@ -11,6 +11,7 @@ numbers (THESIS_UPRIGHT, THESIS_ROLL) are compared within REL_TOL (35 %, the iss
 """
 from __future__ import annotations
 
+from observer.model.tyre_law import TYRE_MOMENTS
 import json
 import math
 from pathlib import Path
@@ -178,7 +179,7 @@ def plot(upright, rolled, path) -> None:
 def register(sub) -> None:
     p = sub.add_parser("rootlocus", help="root locus upright 3-60 m/s and at 50 m/s with roll 0-50 deg (7.8)")
     p.add_argument("--bike", default=None, help="bike YAML (default configs/bikes/cbr600rr.yaml)")
-    p.add_argument("--tyre-moment", choices=("mf62", "thesis_trail_point"), default="mf62",
+    p.add_argument("--tyre-moment", choices=TYRE_MOMENTS, default="mf62",
                    help="MF 6.2's Mz (default, the truth plant's) or the thesis's total Fy at the "
                         "pneumatic-trail point (5.2.10)")
     p.add_argument("--json", metavar="OUT.json")

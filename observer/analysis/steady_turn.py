@@ -18,6 +18,7 @@ low speed positive; after the zero crossing negative: the self-stabilising regio
 """
 from __future__ import annotations
 
+from observer.model.tyre_law import TYRE_MOMENTS
 import math
 from dataclasses import dataclass, field
 
@@ -378,7 +379,7 @@ def register(sub) -> None:
     p.add_argument("--plot", metavar="OUT.png")
     p.add_argument("--crossing-rolls", default=None, metavar="DEG,...",
                    help="also the torque curve and zero-crossing speed at these roll angles (3-60 m/s)")
-    p.add_argument("--tyre-moment", choices=("mf62", "thesis_trail_point"), default="mf62",
+    p.add_argument("--tyre-moment", choices=TYRE_MOMENTS, default="mf62",
                    help="MF 6.2's Mz (default, the truth plant's) or the thesis's total Fy at the "
                         "pneumatic-trail point (5.2.10)")
     p.set_defaults(func=_cmd)

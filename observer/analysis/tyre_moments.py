@@ -22,13 +22,14 @@ reported (``rollstep.default_gains`` / ``rollstep.stiff_gains``).
 """
 from __future__ import annotations
 
+from observer.model.tyre_law import TYRE_MOMENTS
 import json
 import math
 from pathlib import Path
 
 from observer.config import config_path, load_yaml
 
-FORMULATIONS = ("mf62", "thesis_trail_point")
+FORMULATIONS = TYRE_MOMENTS     # the tyre law's formulations, default first
 CROSSING_ROLLS_DEG = (5.0, 20.0, 45.0)
 THESIS = {
     "4c_45deg": "torque against the turn at low speed, a zero crossing, then into the turn to 60 m/s (Fig. 7.10)",

@@ -15,6 +15,7 @@ thesis's total Fy at the pneumatic-trail point, 5.2.10; observer/model/tyre_law.
 """
 from __future__ import annotations
 
+from observer.model.tyre_law import TYRE_MOMENTS
 import json
 import math
 import sys
@@ -31,7 +32,7 @@ def register(sub) -> None:
     p.add_argument("--tyre-law", choices=("auto", "mf62", "linear"), default="auto",
                    help="tyre force law: MF 6.2 from the bike's .tir files (auto when both are given) or "
                         "the linear slip-stiffness tyre of the bike file")
-    p.add_argument("--tyre-moment", choices=("mf62", "thesis_trail_point"), default="mf62",
+    p.add_argument("--tyre-moment", choices=TYRE_MOMENTS, default="mf62",
                    help="MF 6.2 tyre moments (default) or the thesis's total Fy at the pneumatic-trail point "
                         "(5.2.10, Mz = -t Fy, Mx = 0); MF 6.2 tyre law only")
     p.add_argument("--json", required=True, metavar="OUT.json",
